@@ -1,0 +1,65 @@
+// Reading and writing force curves. Formats are detected by content (magic bytes, zip
+// entries, header lines), not by file name; ReadOptions::format forces one.
+// A file may hold one curve or a whole force map: CurveReader hands out one curve at a
+// time, so a 128x128 map never has to sit in memory whole.
+#pragma once
+
+#include <cstddef>
+#include <filesystem>
+#include <iosfwd>
+#include <memory>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "afm/curve.hpp"
+
+namespace afm::io {
+
+struct ReadOptions {
+  std::string format;               ///< "" = detect; else a name from formats()
+  CalibrationOverrides overrides;   ///< applied to every curve read
+  /// Column mapping for generic delimited text, e.g. "z:nm,deflection:V" or
+  /// "height:z:um,defl:force:nN" (name:quantity:unit); quantities z, deflection, force,
+  /// time, height_measured, lateral, segment.
+  std::string columns;
+};
+
+/// A stream of curves from one file (or one multi-file export).
+class CurveReader {
+ public:
+  virtual ~CurveReader() = default;
+  /// The next curve, or nullopt at the end. Throws ParseError on a corrupt curve; the
+  /// reader may still be able to go on to the next one (see can_continue()).
+  virtual std::optional<ForceCurve> next() = 0;
+  /// Number of curves, when known without reading them.
+  virtual std::optional<std::size_t> size_hint() const { return std::nullopt; }
+  /// After next() threw: true when later curves can still be read.
+  virtual bool can_continue() const { return false; }
+  /// Name of the detected format.
+  virtual std::string format() const = 0;
+};
+
+struct FormatInfo {
+  std::string name;
+  std::string description;
+};
+
+/// Opens a file (or a folder, for formats that are one folder) for reading.
+/// Throws ParseError (unreadable, empty, corrupt) or UnsupportedFormat.
+std::unique_ptr<CurveReader> open(const std::filesystem::path& path,
+                                  const ReadOptions& options = {});
+/// Reads every curve of a file.
+std::vector<ForceCurve> read_all(const std::filesystem::path& path,
+                                 const ReadOptions& options = {});
+/// The detected format's name; throws UnsupportedFormat when none matches.
+std::string detect_format(const std::filesystem::path& path);
+/// Every format libafm reads.
+std::vector<FormatInfo> formats();
+
+/// Writes a curve in the native `afm-curve` text format (docs/formats.md). Deflection is
+/// written in the unit the curve stores it in (V, nm or nN), so no calibration is needed.
+void write_native(const ForceCurve& curve, std::ostream& out);
+void write_native(const ForceCurve& curve, const std::filesystem::path& path);
+
+}  // namespace afm::io

@@ -1,0 +1,1 @@
+list(APPEND AFM_SOURCES src/core/error.cpp src/core/units.cpp src/core/curve.cpp)

@@ -1,0 +1,59 @@
+// Internal: the format registry. Each reader provides a probe (how sure it is that the
+// bytes are its format) and an opener.
+#pragma once
+
+#include <filesystem>
+#include <functional>
+#include <memory>
+#include <string>
+#include <string_view>
+#include <vector>
+
+#include "afm/io.hpp"
+
+namespace afm::io::detail {
+
+/// A file's bytes, decompressed when the file was gzip. For folders, bytes is empty.
+struct FileData {
+  std::filesystem::path path;
+  std::string display;  ///< the path as the user gave it, for messages
+  std::string bytes;
+  bool gzip = false;
+  bool is_directory = false;
+  std::string_view view() const { return bytes; }
+};
+
+struct Format {
+  std::string name;
+  std::string description;
+  /// 0: not this format; higher: more certain (100 = magic bytes matched).
+  std::function<int(const FileData&)> probe;
+  std::function<std::unique_ptr<CurveReader>(std::shared_ptr<const FileData>, const ReadOptions&)>
+      open;
+};
+
+/// The registry, in priority order for equal scores.
+const std::vector<Format>& registry();
+
+/// Loads a file whole (gunzipping .gz content); throws ParseError naming the path.
+std::shared_ptr<FileData> load_file(const std::filesystem::path& path);
+
+/// A reader over curves already parsed.
+class VectorReader : public CurveReader {
+ public:
+  VectorReader(std::string format, std::vector<ForceCurve> curves, const ReadOptions& opts);
+  std::optional<ForceCurve> next() override;
+  std::optional<std::size_t> size_hint() const override { return curves_.size(); }
+  std::string format() const override { return format_; }
+
+ private:
+  std::string format_;
+  std::vector<ForceCurve> curves_;
+  std::size_t pos_ = 0;
+};
+
+// Openers of the formats in this library (one per reader source file).
+std::unique_ptr<CurveReader> open_native(std::shared_ptr<const FileData>, const ReadOptions&);
+int probe_native(const FileData&);
+
+}  // namespace afm::io::detail

@@ -1,0 +1,468 @@
+// The native afm-curve text format (docs/formats.md):
+//   # afm-curve: 1
+//   # spring_constant: 0.485 N/m        <- "# key: value [unit]" metadata lines
+//   segment,z_nm,deflection_nm          <- header row: segment + quantity_unit columns
+//   approach,0.0,0.012
+// Comma- or tab-separated. Values are converted to SI with the column's unit; deflection
+// stays in the stored physical quantity (V, m or N) so no calibration is needed to read.
+#include <cmath>
+#include <fstream>
+#include <map>
+#include <ostream>
+
+#include <fmt/format.h>
+
+#include "afm/error.hpp"
+#include "afm/io.hpp"
+#include "afm/units.hpp"
+#include "io/format.hpp"
+#include "io/text.hpp"
+
+namespace afm::io::detail {
+
+namespace {
+
+constexpr std::string_view kMagic = "# afm-curve:";
+
+enum class Column { segment, z, deflection, force, time, height_measured, lateral };
+
+struct ColumnSpec {
+  Column kind;
+  double factor = 1.0;  // to SI
+  DeflectionUnit deflection_unit = DeflectionUnit::metre;
+  std::string unit_text;
+  std::string name;
+};
+
+ColumnSpec parse_column(std::string_view name, const std::string& file, std::size_t line,
+                        std::size_t col) {
+  ColumnSpec spec;
+  spec.name = std::string(name);
+  FileLocation where;
+  where.line = line;
+  where.column = col;
+  if (name == "segment") {
+    spec.kind = Column::segment;
+    return spec;
+  }
+  struct Q {
+    std::string_view prefix;
+    Column kind;
+  };
+  static constexpr Q quantities[] = {{"height_measured_", Column::height_measured},
+                                     {"deflection_", Column::deflection},
+                                     {"force_", Column::force},
+                                     {"time_", Column::time},
+                                     {"lateral_", Column::lateral},
+                                     {"z_", Column::z}};
+  for (const auto& q : quantities) {
+    if (!starts_with(name, q.prefix)) continue;
+    spec.kind = q.kind;
+    spec.unit_text = std::string(name.substr(q.prefix.size()));
+    units::Unit u;
+    try {
+      u = units::parse_unit(spec.unit_text);
+    } catch (const InvalidArgument& e) {
+      throw ParseError(file, where, "column '" + spec.name + "': " + e.what());
+    }
+    auto need = [&](bool ok, const char* expected) {
+      if (!ok) {
+        throw ParseError(file, where,
+                         "column '" + spec.name + "': unit '" + spec.unit_text + "' is a " +
+                             u.dimension.name() + " unit; expected " + expected);
+      }
+    };
+    spec.factor = u.factor;
+    switch (q.kind) {
+      case Column::z:
+      case Column::height_measured:
+        need(u.dimension == units::dim::length, "a length unit (m, mm, um, nm, pm)");
+        break;
+      case Column::deflection:
+        need(u.dimension == units::dim::length || u.dimension == units::dim::voltage,
+             "a length or voltage unit (nm, V, mV)");
+        spec.deflection_unit = u.dimension == units::dim::voltage ? DeflectionUnit::volt
+                                                                  : DeflectionUnit::metre;
+        break;
+      case Column::force:
+        need(u.dimension == units::dim::force, "a force unit (N, mN, uN, nN, pN)");
+        spec.deflection_unit = DeflectionUnit::newton;
+        break;
+      case Column::time:
+        need(u.dimension == units::dim::time, "a time unit (s, ms)");
+        break;
+      case Column::lateral:
+        need(u.dimension == units::dim::voltage || u.dimension == units::dim::force,
+             "a voltage or force unit (V, mV, N, nN)");
+        spec.unit_text = u.dimension == units::dim::voltage ? "V" : "N";
+        break;
+      case Column::segment: break;
+    }
+    return spec;
+  }
+  throw ParseError(file, where,
+                   "unknown column '" + spec.name +
+                       "' (expected segment, z_<unit>, deflection_<unit> or force_<unit>, "
+                       "time_<unit>, height_measured_<unit>, lateral_<unit>)");
+}
+
+double key_quantity(const std::string& value, const units::Dimension& d, const std::string& key,
+                    const std::string& file, std::size_t line, std::string_view default_unit = {}) {
+  try {
+    return units::parse_quantity(value, d, key, default_unit);
+  } catch (const InvalidArgument& e) {
+    FileLocation where;
+    where.line = line;
+    where.entry = "metadata key '" + key + "'";
+    throw ParseError(file, where, e.what());
+  }
+}
+
+void apply_key(Metadata& m, const std::string& key, const std::string& value,
+               const std::string& file, std::size_t line) {
+  namespace d = units::dim;
+  auto q = [&](const units::Dimension& dim, std::string_view def = {}) {
+    return key_quantity(value, dim, key, file, line, def);
+  };
+  auto positive = [&](double v) {
+    if (!(v > 0.0)) {
+      FileLocation where;
+      where.line = line;
+      where.entry = "metadata key '" + key + "'";
+      throw ParseError(file, where, "expected a positive value, found '" + value + "'");
+    }
+    return v;
+  };
+  if (key == "afm-curve") return;
+  if (key == "spring_constant") m.spring_constant_N_per_m = positive(q(d::stiffness));
+  else if (key == "deflection_sensitivity" || key == "sensitivity")
+    m.deflection_sensitivity_m_per_V = positive(q(d::sensitivity));
+  else if (key == "tip_radius") m.tip_radius_m = positive(q(d::length));
+  else if (key == "velocity") m.velocity_m_per_s = positive(q(d::velocity));
+  else if (key == "retract_velocity") m.retract_velocity_m_per_s = positive(q(d::velocity));
+  else if (key == "hamaker") m.hamaker_J = positive(q(d::energy));
+  else if (key == "cutoff_distance") m.cutoff_distance_m = positive(q(d::length));
+  else if (key == "youngs_modulus") m.youngs_modulus_Pa = positive(q(d::pressure));
+  else if (key == "probe_youngs_modulus") m.probe_youngs_modulus_Pa = positive(q(d::pressure));
+  else if (key == "poisson_ratio") m.poisson_ratio = q(d::none);
+  else if (key == "probe_poisson_ratio") m.probe_poisson_ratio = q(d::none);
+  else if (key == "humidity") {
+    double h = q(d::none);
+    if (h < 0.0 || h > 1.0) {
+      FileLocation where;
+      where.line = line;
+      where.entry = "metadata key 'humidity'";
+      throw ParseError(file, where,
+                       "expected a relative humidity in 0..1 or 0..100 %, found '" + value + "'");
+    }
+    m.humidity = h;
+  } else if (key == "ph") m.ph = q(d::none);
+  else if (key == "ionic_strength") m.ionic_strength_mol_per_m3 = q(d::concentration, "M");
+  else if (key == "probe") m.probe = value;
+  else if (key == "sample") m.sample = value;
+  else if (key == "environment") m.environment = value;
+  else if (key == "instrument") m.instrument = value;
+  else if (key == "software") m.software = value;
+  else if (key == "date") m.date = value;
+  else if (key == "time") m.time = value;
+  else m.extra[key] = value;
+}
+
+// "probe: PC   sample: PC" style lines hold several keys; split on "  key:" runs.
+void parse_meta_line(std::string_view body, Metadata& m, const std::string& file,
+                     std::size_t line) {
+  body = trim(body);
+  while (!body.empty()) {
+    const auto colon = body.find(':');
+    if (colon == std::string_view::npos) {
+      m.extra["comment." + std::to_string(line)] = std::string(body);
+      return;
+    }
+    const std::string key(trim(body.substr(0, colon)));
+    std::string_view rest = trim(body.substr(colon + 1));
+    // Another "   key:" after three or more blanks starts a new pair.
+    std::size_t cut = std::string_view::npos;
+    for (std::size_t i = rest.find("   "); i != std::string_view::npos; i = rest.find("   ", i + 1)) {
+      std::size_t j = i;
+      while (j < rest.size() && rest[j] == ' ') ++j;
+      const auto c2 = rest.find(':', j);
+      const auto sp = rest.find(' ', j);
+      if (c2 != std::string_view::npos && (sp == std::string_view::npos || c2 < sp)) {
+        cut = i;
+        break;
+      }
+    }
+    const std::string value(trim(rest.substr(0, cut)));
+    if (!key.empty()) apply_key(m, key, value, file, line);
+    if (cut == std::string_view::npos) return;
+    body = trim(rest.substr(cut));
+  }
+}
+
+ForceCurve parse_native(const FileData& fd) {
+  const std::string& file = fd.display;
+  require_text(fd.view(), file, "native reader");
+  ForceCurve curve;
+  curve.meta.format = "native";
+  curve.meta.source_file = file;
+  LineCursor cur(fd.view());
+  std::string_view line;
+  std::vector<std::string_view> cells;
+  std::vector<ColumnSpec> cols;
+  char delim = ',';
+  bool have_header = false;
+  std::size_t header_line = 0;
+  while (cur.next(line)) {
+    std::string_view t = trim(line);
+    if (t.empty()) continue;
+    if (t.front() == '#') {
+      parse_meta_line(t.substr(1), curve.meta, file, cur.line_number());
+      continue;
+    }
+    delim = t.find('\t') != std::string_view::npos ? '\t' : ',';
+    split_cells(t, delim, cells);
+    header_line = cur.line_number();
+    std::map<Column, std::string> seen;
+    for (std::size_t i = 0; i < cells.size(); ++i) {
+      auto spec = parse_column(cells[i], file, header_line, i + 1);
+      for (const auto& c : cols) {
+        if (c.name == spec.name) {
+          FileLocation where;
+          where.line = header_line;
+          where.column = i + 1;
+          throw ParseError(file, where, "duplicate column '" + spec.name + "'");
+        }
+      }
+      Column key = spec.kind == Column::force ? Column::deflection : spec.kind;
+      if (auto it = seen.find(key); it != seen.end()) {
+        FileLocation where;
+        where.line = header_line;
+        where.column = i + 1;
+        throw ParseError(file, where,
+                         "duplicate column: '" + spec.name + "' and '" + it->second +
+                             "' give the same quantity");
+      }
+      seen[key] = spec.name;
+      cols.push_back(std::move(spec));
+    }
+    have_header = true;
+    break;
+  }
+  if (!have_header) throw ParseError(file, {}, "native reader: no header row (only metadata)");
+  auto find_col = [&](Column k) -> int {
+    for (std::size_t i = 0; i < cols.size(); ++i)
+      if (cols[i].kind == k || (k == Column::deflection && cols[i].kind == Column::force))
+        return static_cast<int>(i);
+    return -1;
+  };
+  const int ci_seg = find_col(Column::segment), ci_z = find_col(Column::z),
+            ci_d = find_col(Column::deflection);
+  {
+    FileLocation where;
+    where.line = header_line;
+    if (ci_seg < 0) throw ParseError(file, where, "header has no 'segment' column");
+    if (ci_z < 0) throw ParseError(file, where, "header has no z_<unit> column (e.g. z_nm)");
+    if (ci_d < 0)
+      throw ParseError(file, where,
+                       "header has no deflection_<unit> or force_<unit> column");
+  }
+  const DeflectionUnit dunit = cols[static_cast<std::size_t>(ci_d)].deflection_unit;
+  std::string_view current_label;
+  std::string current_label_store;
+  std::size_t seg_first_line = 0;
+  std::size_t rows = 0;
+  auto start_segment = [&](std::string_view label, std::size_t lineno) {
+    Segment s;
+    s.label = std::string(label);
+    s.kind = parse_segment_kind(s.label);
+    s.deflection_unit = dunit;
+    if (s.kind == SegmentKind::unknown) {
+      FileLocation where;
+      where.line = lineno;
+      where.column = static_cast<std::size_t>(ci_seg) + 1;
+      throw ParseError(file, where,
+                       "unknown segment name '" + s.label +
+                           "' (expected approach|extend, dwell|pause, retract|withdraw)");
+    }
+    curve.segments.push_back(std::move(s));
+    current_label_store = std::string(label);
+    current_label = current_label_store;
+    seg_first_line = lineno;
+  };
+  std::vector<std::size_t> seg_lines;
+  const std::size_t ncols = cols.size();
+  while (cur.next(line)) {
+    std::string_view t = trim(line);
+    if (t.empty() || t.front() == '#') continue;
+    split_cells(t, delim, cells);
+    const std::size_t lineno = cur.line_number();
+    if (cells.size() != ncols) {
+      FileLocation where;
+      where.line = lineno;
+      throw ParseError(file, where,
+                       "expected " + std::to_string(ncols) + " cells, found " +
+                           std::to_string(cells.size()) +
+                           (cells.size() < ncols && cur.at_end() ? " (truncated last row?)" : ""));
+    }
+    std::string_view label = cells[static_cast<std::size_t>(ci_seg)];
+    if (curve.segments.empty() || label != current_label) {
+      if (!curve.segments.empty()) seg_lines.push_back(seg_first_line);
+      start_segment(label, lineno);
+    }
+    Segment& s = curve.segments.back();
+    for (std::size_t i = 0; i < ncols; ++i) {
+      const ColumnSpec& c = cols[i];
+      if (c.kind == Column::segment) continue;
+      const double v = number_cell(cells[i], file, lineno, i + 1, c.name) * c.factor;
+      switch (c.kind) {
+        case Column::z: s.z_m.push_back(v); break;
+        case Column::deflection:
+        case Column::force: s.deflection.push_back(v); break;
+        case Column::time: s.time_s.push_back(v); break;
+        case Column::height_measured: s.height_measured_m.push_back(v); break;
+        case Column::lateral:
+          s.lateral.push_back(v);
+          s.lateral_unit = c.unit_text;
+          break;
+        case Column::segment: break;
+      }
+    }
+    ++rows;
+  }
+  if (rows == 0) {
+    FileLocation where;
+    where.line = header_line;
+    throw ParseError(file, where, "no data rows after the header");
+  }
+  seg_lines.push_back(seg_first_line);
+  for (std::size_t i = 0; i < curve.segments.size(); ++i) {
+    const Segment& s = curve.segments[i];
+    if (s.size() < 3) {
+      FileLocation where;
+      where.line = seg_lines[i];
+      throw ParseError(file, where,
+                       fmt::format("segment {} ({}) has {} point{}; at least 3 are needed", i,
+                                   s.label, s.size(), s.size() == 1 ? "" : "s"));
+    }
+    // z must run one way within a segment; a reversal is a warning, not an error.
+    const bool up = s.z_m.back() >= s.z_m.front();
+    std::size_t reversals = 0;
+    for (std::size_t j = 1; j < s.size(); ++j) {
+      if ((up && s.z_m[j] < s.z_m[j - 1]) || (!up && s.z_m[j] > s.z_m[j - 1])) ++reversals;
+    }
+    if (reversals > 0 && s.kind != SegmentKind::dwell && s.kind != SegmentKind::modulation) {
+      curve.warnings.push_back(fmt::format(
+          "segment {} ({}): z is not monotonic ({} reversal{} from line {})", i, s.label,
+          reversals, reversals == 1 ? "" : "s", seg_lines[i]));
+    }
+  }
+  return curve;
+}
+
+std::string fmt_num(double v) { return fmt::format("{:.10g}", v); }
+
+}  // namespace
+
+int probe_native(const FileData& fd) {
+  if (fd.is_directory) return 0;
+  std::string_view v = fd.view();
+  // BOM
+  if (starts_with(v, "\xEF\xBB\xBF")) v.remove_prefix(3);
+  return starts_with(v, kMagic) ? 100 : 0;
+}
+
+std::unique_ptr<CurveReader> open_native(std::shared_ptr<const FileData> fd,
+                                         const ReadOptions& opts) {
+  std::vector<ForceCurve> curves;
+  curves.push_back(parse_native(*fd));
+  return std::make_unique<VectorReader>("native", std::move(curves), opts);
+}
+
+}  // namespace afm::io::detail
+
+namespace afm::io {
+
+void write_native(const ForceCurve& c, std::ostream& out) {
+  const Metadata& m = c.meta;
+  out << "# afm-curve: 1\n";
+  auto line = [&out](const char* key, const std::string& v) {
+    if (!v.empty()) out << "# " << key << ": " << v << "\n";
+  };
+  auto q = [&](const char* key, const std::optional<double>& v, double unit, const char* u) {
+    if (v) out << "# " << key << ": " << detail::fmt_num(*v / unit) << " " << u << "\n";
+  };
+  q("spring_constant", m.spring_constant_N_per_m, 1.0, "N/m");
+  q("deflection_sensitivity", m.deflection_sensitivity_m_per_V, 1e-9, "nm/V");
+  q("tip_radius", m.tip_radius_m, 1e-9, "nm");
+  q("velocity", m.velocity_m_per_s, 1e-6, "um/s");
+  q("retract_velocity", m.retract_velocity_m_per_s, 1e-6, "um/s");
+  line("probe", m.probe);
+  line("sample", m.sample);
+  line("environment", m.environment);
+  line("instrument", m.instrument);
+  line("software", m.software);
+  line("date", m.date);
+  line("time", m.time);
+  q("hamaker", m.hamaker_J, 1.0, "J");
+  q("cutoff_distance", m.cutoff_distance_m, 1e-9, "nm");
+  q("youngs_modulus", m.youngs_modulus_Pa, 1e9, "GPa");
+  q("poisson_ratio", m.poisson_ratio, 1.0, "");
+  q("probe_youngs_modulus", m.probe_youngs_modulus_Pa, 1e9, "GPa");
+  q("probe_poisson_ratio", m.probe_poisson_ratio, 1.0, "");
+  q("humidity", m.humidity, 1.0, "");
+  q("ph", m.ph, 1.0, "");
+  q("ionic_strength", m.ionic_strength_mol_per_m3, 1000.0, "M");
+  if (!m.format.empty() && m.format != "native") line("source_format", m.format);
+  if (!m.source_file.empty() && m.format != "native") line("source_file", m.source_file);
+  if (m.grid) {
+    out << "# grid_index: " << m.grid->index << "\n";
+    if (m.grid->ix) out << "# grid_ix: " << *m.grid->ix << "\n";
+    if (m.grid->iy) out << "# grid_iy: " << *m.grid->iy << "\n";
+    q("position_x", m.grid->x_m, 1e-6, "um");
+    q("position_y", m.grid->y_m, 1e-6, "um");
+  }
+  for (const auto& [k, v] : m.extra) {
+    if (k.find(':') == std::string::npos && v.find('\n') == std::string::npos) line(k.c_str(), v);
+  }
+  if (c.segments.empty()) throw InvalidArgument("write_native: the curve has no segments");
+  const DeflectionUnit du = c.segments.front().deflection_unit;
+  bool has_time = true, has_height = true, has_lateral = true;
+  for (const auto& s : c.segments) {
+    if (s.deflection_unit != du)
+      throw InvalidArgument("write_native: segments store deflection in different units");
+    has_time = has_time && s.time_s.size() == s.size();
+    has_height = has_height && s.height_measured_m.size() == s.size();
+    has_lateral = has_lateral && s.lateral.size() == s.size();
+  }
+  const std::string lat_unit = has_lateral ? c.segments.front().lateral_unit : "";
+  const double dscale = du == DeflectionUnit::metre ? 1e9 : du == DeflectionUnit::newton ? 1e9 : 1.0;
+  out << "segment,z_nm,"
+      << (du == DeflectionUnit::metre ? "deflection_nm" : du == DeflectionUnit::newton ? "force_nN" : "deflection_V");
+  if (has_time) out << ",time_s";
+  if (has_height) out << ",height_measured_nm";
+  if (has_lateral) out << ",lateral_" << (lat_unit.empty() ? "V" : lat_unit);
+  out << "\n";
+  fmt::memory_buffer buf;
+  for (const auto& s : c.segments) {
+    const char* label = to_string(s.kind);
+    for (std::size_t i = 0; i < s.size(); ++i) {
+      fmt::format_to(std::back_inserter(buf), "{},{:.10g},{:.10g}", label, s.z_m[i] * 1e9,
+                     s.deflection[i] * dscale);
+      if (has_time) fmt::format_to(std::back_inserter(buf), ",{:.10g}", s.time_s[i]);
+      if (has_height) fmt::format_to(std::back_inserter(buf), ",{:.10g}", s.height_measured_m[i] * 1e9);
+      if (has_lateral) fmt::format_to(std::back_inserter(buf), ",{:.10g}", s.lateral[i]);
+      buf.push_back('\n');
+    }
+    out.write(buf.data(), static_cast<std::streamsize>(buf.size()));
+    buf.clear();
+  }
+}
+
+void write_native(const ForceCurve& curve, const std::filesystem::path& path) {
+  std::ofstream f(path, std::ios::binary);
+  if (!f) throw Error("cannot write " + path.string());
+  write_native(curve, f);
+  if (!f) throw Error("error while writing " + path.string());
+}
+
+}  // namespace afm::io

@@ -1,0 +1,1 @@
+list(APPEND AFM_SOURCES src/io/registry.cpp src/io/native.cpp)

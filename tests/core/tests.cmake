@@ -1,0 +1,1 @@
+afm_add_test(NAME test_core SOURCES core/units_test.cpp core/curve_test.cpp)

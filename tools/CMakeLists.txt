@@ -1,0 +1,12 @@
+# The afm command-line tool: one subcommand per file, listed in afm/commands.cmake.
+set(AFM_TOOL_SOURCES afm/main.cpp afm/cli_common.cpp)
+include(${CMAKE_CURRENT_SOURCE_DIR}/afm/commands.cmake)
+add_executable(afm_tool ${AFM_TOOL_SOURCES})
+set_target_properties(afm_tool PROPERTIES OUTPUT_NAME afm
+  RUNTIME_OUTPUT_DIRECTORY ${PROJECT_BINARY_DIR}/bin
+  INSTALL_RPATH "$ORIGIN/../${CMAKE_INSTALL_LIBDIR}")
+target_include_directories(afm_tool PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/afm)
+target_link_libraries(afm_tool PRIVATE afm::afm afm_warnings CLI11::CLI11 fmt::fmt
+                      nlohmann_json::nlohmann_json)
+target_compile_definitions(afm_tool PRIVATE AFM_VERSION="${PROJECT_VERSION}")
+install(TARGETS afm_tool RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})

@@ -1,0 +1,179 @@
+#include "cli_common.hpp"
+
+#include <cmath>
+#include <iostream>
+#include <map>
+
+#include <fmt/format.h>
+
+#include "afm/error.hpp"
+#include "afm/units.hpp"
+
+namespace afm::cli {
+
+const char* const kExitCodesHelp =
+    "Exit codes: 0 ok; 1 usage error (bad option or value); 2 input error (no file could be "
+    "used); 3 partial batch (some files failed, the results of the others were still written).";
+
+io::ReadOptions InputOptions::read_options() const {
+  io::ReadOptions r;
+  r.format = format;
+  r.columns = columns;
+  if (!spring_constant.empty())
+    r.overrides.spring_constant_N_per_m =
+        units::parse_quantity(spring_constant, units::dim::stiffness, "--spring-constant");
+  if (!sensitivity.empty())
+    r.overrides.deflection_sensitivity_m_per_V =
+        units::parse_quantity(sensitivity, units::dim::sensitivity, "--sensitivity");
+  if (!tip_radius.empty())
+    r.overrides.tip_radius_m = units::parse_quantity(tip_radius, units::dim::length, "--tip-radius");
+  auto positive = [](const std::optional<double>& v, const char* flag) {
+    if (v && !(*v > 0.0)) throw InvalidArgument(std::string(flag) + " must be positive");
+  };
+  positive(r.overrides.spring_constant_N_per_m, "--spring-constant");
+  positive(r.overrides.deflection_sensitivity_m_per_V, "--sensitivity");
+  positive(r.overrides.tip_radius_m, "--tip-radius");
+  return r;
+}
+
+void add_input_options(CLI::App* app, InputOptions& o, bool files_required) {
+  auto* f = app->add_option("files", o.files, "Curve files (any format libafm reads)");
+  if (files_required) f->required();
+  std::string names;
+  for (const auto& fi : io::formats()) names += (names.empty() ? "" : ", ") + fi.name;
+  app->add_option("--format", o.format, "Force the input format (" + names + ")");
+  app->add_option("--columns", o.columns,
+                  "Column mapping for generic delimited text, e.g. z:nm,deflection:V");
+  app->add_option("--spring-constant", o.spring_constant,
+                  "Cantilever spring constant with unit, e.g. 0.485N/m (overrides the file)");
+  app->add_option("--sensitivity", o.sensitivity,
+                  "Deflection sensitivity (InvOLS) with unit, e.g. 45nm/V (overrides the file)");
+  app->add_option("--tip-radius", o.tip_radius,
+                  "Tip radius with unit, e.g. 20nm (overrides the file)");
+}
+
+void for_each_curve(const InputOptions& in,
+                    const std::function<void(const std::string&, std::size_t, ForceCurve&)>& on_curve,
+                    std::vector<FileError>& errors) {
+  const io::ReadOptions ro = in.read_options();
+  for (const auto& file : in.files) {
+    try {
+      auto reader = io::open(file, ro);
+      std::size_t index = 0;
+      while (true) {
+        std::optional<ForceCurve> c;
+        try {
+          c = reader->next();
+        } catch (const Error& e) {
+          errors.push_back({file, e.what()});
+          if (!reader->can_continue()) break;
+          ++index;
+          continue;
+        }
+        if (!c) break;
+        try {
+          on_curve(file, index, *c);
+        } catch (const Error& e) {
+          errors.push_back({file + (index > 0 ? fmt::format(" (curve {})", index) : ""), e.what()});
+        }
+        ++index;
+      }
+    } catch (const Error& e) {
+      errors.push_back({file, e.what()});
+    } catch (const std::bad_alloc&) {
+      errors.push_back({file, "out of memory while reading"});
+    }
+  }
+}
+
+int batch_exit_code(std::size_t ok_count, const std::vector<FileError>& errors) {
+  if (errors.empty()) return kOk;
+  return ok_count > 0 ? kPartialBatch : kInputError;
+}
+
+void report_errors(const std::vector<FileError>& errors) {
+  for (const auto& e : errors) {
+    // Library messages already start with the file name; do not repeat it.
+    if (e.message.rfind(e.file, 0) == 0) std::cerr << "afm: " << e.message << "\n";
+    else std::cerr << "afm: " << e.file << ": " << e.message << "\n";
+  }
+}
+
+nlohmann::json errors_json(const std::vector<FileError>& errors) {
+  nlohmann::json a = nlohmann::json::array();
+  for (const auto& e : errors) a.push_back({{"file", e.file}, {"message", e.message}});
+  return a;
+}
+
+nlohmann::json opt(const std::optional<double>& v) {
+  if (v && std::isfinite(*v)) return *v;
+  return nullptr;
+}
+
+nlohmann::json metadata_json(const Metadata& m) {
+  nlohmann::json j;
+  j["spring_constant_N_per_m"] = opt(m.spring_constant_N_per_m);
+  j["deflection_sensitivity_m_per_V"] = opt(m.deflection_sensitivity_m_per_V);
+  j["tip_radius_m"] = opt(m.tip_radius_m);
+  j["velocity_m_per_s"] = opt(m.velocity_m_per_s);
+  if (m.retract_velocity_m_per_s) j["retract_velocity_m_per_s"] = *m.retract_velocity_m_per_s;
+  if (m.hamaker_J) j["hamaker_J"] = *m.hamaker_J;
+  if (m.cutoff_distance_m) j["cutoff_distance_m"] = *m.cutoff_distance_m;
+  if (m.youngs_modulus_Pa) j["youngs_modulus_Pa"] = *m.youngs_modulus_Pa;
+  if (m.poisson_ratio) j["poisson_ratio"] = *m.poisson_ratio;
+  if (m.probe_youngs_modulus_Pa) j["probe_youngs_modulus_Pa"] = *m.probe_youngs_modulus_Pa;
+  if (m.probe_poisson_ratio) j["probe_poisson_ratio"] = *m.probe_poisson_ratio;
+  if (m.humidity) j["humidity"] = *m.humidity;
+  if (m.ph) j["ph"] = *m.ph;
+  if (m.ionic_strength_mol_per_m3) j["ionic_strength_mol_per_m3"] = *m.ionic_strength_mol_per_m3;
+  for (auto [k, v] : {std::pair{"probe", &m.probe}, {"sample", &m.sample},
+                      {"environment", &m.environment}, {"instrument", &m.instrument},
+                      {"software", &m.software}, {"date", &m.date}, {"time", &m.time}}) {
+    if (!v->empty()) j[k] = *v;
+  }
+  if (m.grid) {
+    nlohmann::json g;
+    g["index"] = m.grid->index;
+    if (m.grid->ix) g["ix"] = *m.grid->ix;
+    if (m.grid->iy) g["iy"] = *m.grid->iy;
+    if (m.grid->nx) g["nx"] = *m.grid->nx;
+    if (m.grid->ny) g["ny"] = *m.grid->ny;
+    g["x_m"] = opt(m.grid->x_m);
+    g["y_m"] = opt(m.grid->y_m);
+    j["grid"] = g;
+  }
+  return j;
+}
+
+std::string human(const std::optional<double>& v, double unit, const char* suffix, int digits) {
+  if (!v) return "-";
+  return fmt::format("{:.{}g} {}", *v / unit, digits, suffix);
+}
+
+namespace {
+std::map<const CLI::App*, Action>& actions() {
+  static std::map<const CLI::App*, Action> a;
+  return a;
+}
+}  // namespace
+
+void set_action(CLI::App* sub, Action action) { actions()[sub] = std::move(action); }
+
+int run_selected(CLI::App& app) {
+  // Deepest selected subcommand with an action.
+  const CLI::App* cur = &app;
+  Action chosen;
+  while (true) {
+    if (auto it = actions().find(cur); it != actions().end()) chosen = it->second;
+    auto subs = cur->get_subcommands();
+    if (subs.empty()) break;
+    cur = subs.front();
+  }
+  if (!chosen) {
+    std::cout << app.help();
+    return kUsage;
+  }
+  return chosen();
+}
+
+}  // namespace afm::cli

@@ -1,0 +1,77 @@
+// Shared pieces of the afm subcommands: input options (format, calibration overrides with
+// unit suffixes), exit codes, JSON helpers and a batch loop in which one bad file never
+// costs the results of the good ones.
+#pragma once
+
+#include <functional>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include <CLI/CLI.hpp>
+#include <nlohmann/json.hpp>
+
+#include "afm/curve.hpp"
+#include "afm/io.hpp"
+
+namespace afm::cli {
+
+/// Exit codes, documented in `afm --help` and the README.
+enum ExitCode : int {
+  kOk = 0,
+  kUsage = 1,        ///< bad command line (unknown flag, bad unit in a flag)
+  kInputError = 2,   ///< every input failed, or the input was unusable
+  kPartialBatch = 3, ///< some files failed; the results of the others were still written
+};
+
+extern const char* const kExitCodesHelp;
+
+/// Options every curve-reading command takes.
+struct InputOptions {
+  std::vector<std::string> files;
+  std::string format;
+  std::string columns;
+  std::string spring_constant;  ///< "0.485N/m"
+  std::string sensitivity;      ///< "45nm/V"
+  std::string tip_radius;       ///< "20nm"
+  io::ReadOptions read_options() const;  ///< parses the overrides (InvalidArgument on error)
+};
+
+/// Adds FILE... plus --format, --columns, --spring-constant, --sensitivity, --tip-radius.
+void add_input_options(CLI::App* app, InputOptions& opts, bool files_required = true);
+
+/// One file's failure in a batch.
+struct FileError {
+  std::string file;
+  std::string message;
+};
+
+/// Reads every curve of every file, calling `on_curve(file, index, curve)`. A file that
+/// fails (or a curve that fails) is recorded in `errors` and the loop goes on.
+void for_each_curve(const InputOptions& in,
+                    const std::function<void(const std::string&, std::size_t, ForceCurve&)>& on_curve,
+                    std::vector<FileError>& errors);
+
+/// Exit code for a batch: 0 when nothing failed, 3 when some failed, 2 when all failed.
+int batch_exit_code(std::size_t ok_count, const std::vector<FileError>& errors);
+
+/// Prints errors to stderr, one line each: "afm: FILE: message".
+void report_errors(const std::vector<FileError>& errors);
+
+nlohmann::json errors_json(const std::vector<FileError>& errors);
+
+/// JSON number, or null when absent.
+nlohmann::json opt(const std::optional<double>& v);
+
+/// Metadata as JSON, SI with unit suffixes (spring_constant_N_per_m, ...).
+nlohmann::json metadata_json(const Metadata& m);
+
+/// Formats a value for humans: "0.485 N/m", "45.1 nm/V", or "-" when absent.
+std::string human(const std::optional<double>& v, double unit, const char* suffix, int digits = 4);
+
+/// Registers a subcommand's action; main() runs the one that was selected.
+using Action = std::function<int()>;
+void set_action(CLI::App* sub, Action action);
+int run_selected(CLI::App& app);
+
+}  // namespace afm::cli

@@ -1,0 +1,4 @@
+list(APPEND AFM_TOOL_SOURCES
+  afm/inspect_cmd.cpp
+  afm/convert_cmd.cpp
+)

@@ -1,0 +1,13 @@
+// Every subcommand's set-up function. Each lives in its own <name>_cmd.cpp; main.cpp
+// calls them all. Add a command: declare it here, call it in main.cpp, list the file in
+// commands.cmake.
+#pragma once
+
+#include <CLI/CLI.hpp>
+
+namespace afm::cli {
+
+void setup_inspect(CLI::App& app);
+void setup_convert(CLI::App& app);
+
+}  // namespace afm::cli

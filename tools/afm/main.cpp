@@ -1,0 +1,38 @@
+// afm: the libafm command-line tool. Only wiring here; each subcommand is in its own file.
+#include <iostream>
+
+#include <CLI/CLI.hpp>
+
+#include "afm/error.hpp"
+#include "cli_common.hpp"
+#include "commands.hpp"
+
+int main(int argc, char** argv) {
+  using namespace afm::cli;
+  CLI::App app{"afm: AFM force spectroscopy (adhesion, contact mechanics, friction, DEM)"};
+  app.footer(kExitCodesHelp);
+  app.set_version_flag("--version", std::string("afm ") + AFM_VERSION);
+  app.require_subcommand(1);
+
+  setup_inspect(app);
+  setup_convert(app);
+
+  try {
+    app.parse(argc, argv);
+  } catch (const CLI::ParseError& e) {
+    const int rc = app.exit(e);
+    return rc == 0 ? kOk : kUsage;
+  }
+  try {
+    return run_selected(app);
+  } catch (const afm::InvalidArgument& e) {
+    std::cerr << "afm: " << e.what() << "\n";
+    return kUsage;
+  } catch (const afm::Error& e) {
+    std::cerr << "afm: " << e.what() << "\n";
+    return kInputError;
+  } catch (const std::exception& e) {
+    std::cerr << "afm: internal error: " << e.what() << "\n";
+    return kInputError;
+  }
+}
