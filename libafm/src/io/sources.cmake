@@ -1,1 +1,5 @@
-list(APPEND AFM_SOURCES src/io/registry.cpp src/io/native.cpp)
+list(APPEND AFM_SOURCES
+  src/io/registry.cpp
+  src/io/native.cpp
+  src/io/zip.cpp
+)

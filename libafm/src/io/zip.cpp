@@ -1,0 +1,110 @@
+#include "io/zip.hpp"
+
+#include <algorithm>
+#include <unordered_map>
+
+#include <zip.h>
+
+#include "afm/error.hpp"
+
+namespace afm::io::detail {
+
+struct ZipArchive::Impl {
+  zip_t* za = nullptr;
+  std::unordered_map<std::string, zip_uint64_t> index;
+};
+
+bool ZipArchive::looks_like_zip(std::string_view b) {
+  return b.size() >= 4 && b[0] == 'P' && b[1] == 'K' &&
+         ((b[2] == 3 && b[3] == 4) || (b[2] == 5 && b[3] == 6));
+}
+
+ZipArchive::ZipArchive(std::string_view bytes, std::string file)
+    : impl_(std::make_unique<Impl>()), file_(std::move(file)) {
+  zip_error_t err;
+  zip_error_init(&err);
+  zip_source_t* src = zip_source_buffer_create(bytes.data(), bytes.size(), 0, &err);
+  if (src == nullptr) {
+    std::string msg = zip_error_strerror(&err);
+    zip_error_fini(&err);
+    throw ParseError(file_, {}, "zip: " + msg);
+  }
+  impl_->za = zip_open_from_source(src, ZIP_RDONLY, &err);
+  if (impl_->za == nullptr) {
+    std::string msg = zip_error_strerror(&err);
+    zip_source_free(src);
+    zip_error_fini(&err);
+    throw ParseError(file_, {}, "zip: not a readable zip archive (" + msg + ")");
+  }
+  zip_error_fini(&err);
+  // Deflate cannot exceed ~1032:1; allow that over the whole archive size.
+  max_entry_bytes_ = static_cast<std::uint64_t>(bytes.size()) * 1032u + 4096u;
+  const zip_int64_t n = zip_get_num_entries(impl_->za, 0);
+  for (zip_int64_t i = 0; i < n; ++i) {
+    const char* name = zip_get_name(impl_->za, static_cast<zip_uint64_t>(i), 0);
+    if (name == nullptr) continue;
+    names_.emplace_back(name);
+    impl_->index.emplace(name, static_cast<zip_uint64_t>(i));
+  }
+}
+
+ZipArchive::~ZipArchive() {
+  if (impl_ && impl_->za != nullptr) zip_discard(impl_->za);
+}
+
+bool ZipArchive::contains(const std::string& name) const { return impl_->index.count(name) > 0; }
+
+std::optional<std::uint64_t> ZipArchive::size(const std::string& name) const {
+  auto it = impl_->index.find(name);
+  if (it == impl_->index.end()) return std::nullopt;
+  zip_stat_t st;
+  zip_stat_init(&st);
+  if (zip_stat_index(impl_->za, it->second, 0, &st) != 0 || !(st.valid & ZIP_STAT_SIZE))
+    return std::nullopt;
+  return st.size;
+}
+
+std::optional<std::string> ZipArchive::read_optional(const std::string& name) const {
+  auto it = impl_->index.find(name);
+  if (it == impl_->index.end()) return std::nullopt;
+  FileLocation where;
+  where.entry = "entry " + name;
+  zip_stat_t st;
+  zip_stat_init(&st);
+  if (zip_stat_index(impl_->za, it->second, 0, &st) != 0 || !(st.valid & ZIP_STAT_SIZE)) {
+    throw ParseError(file_, where, "zip: cannot read the entry's size");
+  }
+  if (st.size > max_entry_bytes_) {
+    throw ParseError(file_, where,
+                     "zip: entry claims " + std::to_string(st.size) +
+                         " bytes, more than the archive could hold");
+  }
+  zip_file_t* zf = zip_fopen_index(impl_->za, it->second, 0);
+  if (zf == nullptr) {
+    throw ParseError(file_, where,
+                     std::string("zip: cannot open the entry (") + zip_strerror(impl_->za) + ")");
+  }
+  std::string out(static_cast<std::size_t>(st.size), '\0');
+  zip_int64_t got = out.empty() ? 0 : zip_fread(zf, out.data(), out.size());
+  std::string err = got < 0 ? zip_file_strerror(zf) : "";
+  zip_fclose(zf);
+  if (got < 0) throw ParseError(file_, where, "zip: entry corrupt (" + err + ")");
+  if (static_cast<std::uint64_t>(got) != st.size) {
+    throw ParseError(file_, where,
+                     "zip: entry truncated: " + std::to_string(got) + " of " +
+                         std::to_string(st.size) + " bytes");
+  }
+  return out;
+}
+
+std::string ZipArchive::read(const std::string& name) const {
+  auto r = read_optional(name);
+  if (!r) {
+    FileLocation where;
+    where.entry = "entry " + name;
+    throw ParseError(file_, where, "zip: entry missing from the archive");
+  }
+  return std::move(*r);
+}
+
+}  // namespace afm::io::detail

@@ -1,0 +1,48 @@
+// Internal: a small read-only view of a zip archive held in memory (libzip), for the JPK
+// archives, AFM Workshop mapping zips and Chiaro zips. Every entry size is bounded by the
+// archive's real size times a maximum compression ratio, so a lying header cannot make
+// us allocate gigabytes.
+#pragma once
+
+#include <cstdint>
+#include <memory>
+#include <optional>
+#include <string>
+#include <string_view>
+#include <vector>
+
+namespace afm::io::detail {
+
+class ZipArchive {
+ public:
+  /// Opens the archive in `bytes` (which must outlive this object). `file` names it in
+  /// errors. Throws ParseError when it is not a readable zip.
+  ZipArchive(std::string_view bytes, std::string file);
+  ~ZipArchive();
+  ZipArchive(const ZipArchive&) = delete;
+  ZipArchive& operator=(const ZipArchive&) = delete;
+
+  /// Whether the bytes start like a zip archive (local file header magic).
+  static bool looks_like_zip(std::string_view bytes);
+
+  /// Entry names, in archive order.
+  const std::vector<std::string>& names() const { return names_; }
+  bool contains(const std::string& name) const;
+  /// Uncompressed size the archive claims for an entry, or nullopt if absent.
+  std::optional<std::uint64_t> size(const std::string& name) const;
+  /// Reads one entry whole. Throws ParseError naming the entry when it is absent
+  /// (unless optional), truncated or corrupt, or claims more than `max_bytes`.
+  std::string read(const std::string& name) const;
+  std::optional<std::string> read_optional(const std::string& name) const;
+
+  const std::string& file() const { return file_; }
+
+ private:
+  struct Impl;
+  std::unique_ptr<Impl> impl_;
+  std::vector<std::string> names_;
+  std::string file_;
+  std::uint64_t max_entry_bytes_ = 0;
+};
+
+}  // namespace afm::io::detail
