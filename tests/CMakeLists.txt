@@ -2,9 +2,10 @@
 find_package(GTest REQUIRED)
 include(${CMAKE_CURRENT_SOURCE_DIR}/AfmTest.cmake)
 
-add_library(afm_test_main STATIC support/test_support.cpp)
+add_library(afm_test_main STATIC support/test_support.cpp support/png_check.cpp)
+find_package(ZLIB REQUIRED)
 target_include_directories(afm_test_main PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/support)
-target_link_libraries(afm_test_main PUBLIC afm::afm GTest::gtest afm_warnings)
+target_link_libraries(afm_test_main PUBLIC afm::afm GTest::gtest afm_warnings ZLIB::ZLIB)
 target_compile_definitions(afm_test_main PUBLIC
   AFM_SHARED_DIR="${AFM_SHARED_DIR}"
   AFM_SOURCE_DIR="${PROJECT_SOURCE_DIR}"

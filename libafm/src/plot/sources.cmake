@@ -1,0 +1,4 @@
+list(APPEND AFM_SOURCES
+  src/plot/gnuplot.cpp
+  src/plot/figures.cpp
+)

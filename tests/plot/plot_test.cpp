@@ -1,0 +1,92 @@
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <fstream>
+
+#include "afm/error.hpp"
+#include "afm/figures.hpp"
+#include "afm/io.hpp"
+#include "afm/plot.hpp"
+#include "png_check.hpp"
+#include "test_support.hpp"
+
+namespace fs = std::filesystem;
+
+namespace {
+std::string slurp(const fs::path& p) {
+  std::ifstream f(p);
+  return std::string((std::istreambuf_iterator<char>(f)), std::istreambuf_iterator<char>());
+}
+const fs::path kSample = afm::test::source_dir() / "data/samples/silica-sample.csv";
+}  // namespace
+
+TEST(Plot, CurveFigureHasUnitsAndBothSegments) {
+  auto c = afm::io::read_all(kSample).at(0);
+  afm::figures::CurveFigureOptions fo;
+  fo.force = true;
+  auto f = afm::figures::curve(c, fo);
+  EXPECT_EQ(f.x_label, "piezo position z (nm), toward the sample");
+  EXPECT_EQ(f.y_label, "force F (nN)");
+  ASSERT_EQ(f.series.size(), 2u);
+  // Last retract point: deflection 0.05 sin(199 * 0.9) nm, force = 0.485 N/m times it.
+  EXPECT_NEAR(f.series[1].y.back(), 0.485 * 0.05 * std::sin(199 * 0.9), 1e-4);
+}
+
+TEST(Plot, RendersSvgWithAxisLabelsAndSeries) {
+  if (!afm::plot::find_gnuplot()) GTEST_FAIL() << "gnuplot is not installed (scripts/setup.sh installs it)";
+  auto dir = afm::test::temp_dir("plot");
+  auto c = afm::io::read_all(kSample).at(0);
+  afm::plot::render(afm::figures::curve(c), dir / "c.svg");
+  const std::string svg = slurp(dir / "c.svg");
+  EXPECT_NE(svg.find("<svg"), std::string::npos);
+  EXPECT_NE(svg.find("piezo position z (nm), toward the sample"), std::string::npos);
+  EXPECT_NE(svg.find("cantilever deflection d (nm)"), std::string::npos);
+  EXPECT_NE(svg.find(">approach<"), std::string::npos);
+  EXPECT_NE(svg.find(">retract<"), std::string::npos);
+  fs::remove_all(dir);
+}
+
+TEST(Plot, RendersPngOfTheRequestedSizeWithInk) {
+  if (!afm::plot::find_gnuplot()) GTEST_FAIL() << "gnuplot is not installed (scripts/setup.sh installs it)";
+  auto dir = afm::test::temp_dir("plotpng");
+  auto c = afm::io::read_all(kSample).at(0);
+  afm::plot::render(afm::figures::curve(c), dir / "c.png", {640, 480});
+  auto img = afm::test::read_png(dir / "c.png");
+  EXPECT_EQ(img.width, 640u);
+  EXPECT_EQ(img.height, 480u);
+  const double ink = afm::test::ink_fraction(img);
+  EXPECT_GT(ink, 0.01) << "plot area looks blank";
+  EXPECT_LT(ink, 0.9) << "plot area looks filled";
+  fs::remove_all(dir);
+}
+
+TEST(Plot, HeatMapAndErrors) {
+  afm::plot::HeatMap m;
+  m.nx = 2;
+  m.ny = 2;
+  m.values = {1, 2, 3};
+  EXPECT_THROW(afm::plot::script(m, "x.svg"), afm::InvalidArgument);
+  afm::plot::Figure f;
+  afm::plot::Series ser;
+  ser.label = "a";
+  ser.x = {1};
+  ser.y = {2};
+  f.series.push_back(ser);
+  EXPECT_THROW(afm::plot::script(f, "x.svg"), afm::InvalidArgument);  // no axis labels
+  f.x_label = "x (m)";
+  f.y_label = "y (N)";
+  EXPECT_THROW(afm::plot::script(f, "x.pdf"), afm::InvalidArgument);
+  const auto s = afm::plot::script(f, "x.svg");
+  EXPECT_NE(s.find("set xlabel \"x (m)\""), std::string::npos);
+}
+
+TEST(Plot, CliDrawsACurve) {
+  auto dir = afm::test::temp_dir("plotcli");
+  auto r = afm::test::run_afm("plot curve '" + kSample.string() + "' --force -o '" + (dir / "f.svg").string() + "'");
+  EXPECT_EQ(r.exit_code, 0) << r.err;
+  EXPECT_NE(slurp(dir / "f.svg").find("force F (nN)"), std::string::npos);
+  r = afm::test::run_afm("plot curve '" + kSample.string() + "' -o '" + (dir / "f.gif").string() + "'");
+  EXPECT_EQ(r.exit_code, 1);
+  EXPECT_NE(r.err.find("expected a .svg or .png file name"), std::string::npos) << r.err;
+  fs::remove_all(dir);
+}
