@@ -23,6 +23,13 @@ int main(int argc, char** argv) {
     return 77;
   }
 #endif
+#ifdef AFM_TEST_REQUIRES_PROGRAM
+  if (afm::test::find_program(AFM_TEST_REQUIRES_PROGRAM).empty()) {
+    std::cout << "SKIPPED: " << AFM_TEST_REQUIRES_PROGRAM << " is not installed "
+              << "(scripts/setup.sh --test installs it)\n";
+    return 77;
+  }
+#endif
   ::testing::InitGoogleTest(&argc, argv);
   return RUN_ALL_TESTS();
 }

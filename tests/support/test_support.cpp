@@ -23,6 +23,21 @@ std::filesystem::path real_file(const std::string& relative) {
 
 std::filesystem::path source_dir() { return std::filesystem::path(AFM_SOURCE_DIR); }
 
+std::filesystem::path find_program(const std::string& name) {
+  const char* path = std::getenv("PATH");
+  std::string p = path != nullptr ? path : "/usr/bin:/bin";
+  std::size_t start = 0;
+  while (start <= p.size()) {
+    auto end = p.find(':', start);
+    if (end == std::string::npos) end = p.size();
+    auto cand = std::filesystem::path(p.substr(start, end - start)) / name;
+    std::error_code ec;
+    if (std::filesystem::is_regular_file(cand, ec)) return cand;
+    start = end + 1;
+  }
+  return {};
+}
+
 std::filesystem::path temp_dir(const std::string& name) {
   std::random_device rd;
   auto dir = std::filesystem::temp_directory_path() /

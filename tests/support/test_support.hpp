@@ -13,6 +13,8 @@ std::filesystem::path shared_dir();
 std::filesystem::path real_file(const std::string& relative);
 /// The project's source folder (for data/ shipped with the project).
 std::filesystem::path source_dir();
+/// Full path of an executable found on PATH, or empty.
+std::filesystem::path find_program(const std::string& name);
 /// A fresh temporary folder for one test.
 std::filesystem::path temp_dir(const std::string& name);
 

@@ -2,4 +2,5 @@ list(APPEND AFM_TOOL_SOURCES
   afm/inspect_cmd.cpp
   afm/convert_cmd.cpp
   afm/plot_cmd.cpp
+  afm/report_cmd.cpp
 )

@@ -10,5 +10,6 @@ namespace afm::cli {
 void setup_inspect(CLI::App& app);
 void setup_convert(CLI::App& app);
 void setup_plot(CLI::App& app);
+void setup_report(CLI::App& app);
 
 }  // namespace afm::cli

@@ -17,6 +17,7 @@ int main(int argc, char** argv) {
   setup_inspect(app);
   setup_convert(app);
   setup_plot(app);
+  setup_report(app);
 
   try {
     app.parse(argc, argv);

@@ -1,4 +1,5 @@
 list(APPEND AFM_SOURCES
   src/plot/gnuplot.cpp
   src/plot/figures.cpp
+  src/plot/report.cpp
 )
