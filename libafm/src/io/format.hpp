@@ -55,5 +55,11 @@ class VectorReader : public CurveReader {
 // Openers of the formats in this library (one per reader source file).
 std::unique_ptr<CurveReader> open_native(std::shared_ptr<const FileData>, const ReadOptions&);
 int probe_native(const FileData&);
+std::unique_ptr<CurveReader> open_jpk_text(std::shared_ptr<const FileData>, const ReadOptions&);
+int probe_jpk_text(const FileData&);
+std::unique_ptr<CurveReader> open_nanoscope_text(std::shared_ptr<const FileData>, const ReadOptions&);
+int probe_nanoscope_text(const FileData&);
+std::unique_ptr<CurveReader> open_delimited(std::shared_ptr<const FileData>, const ReadOptions&);
+int probe_delimited(const FileData&);
 
 }  // namespace afm::io::detail

@@ -6,6 +6,7 @@
 // Comma- or tab-separated. Values are converted to SI with the column's unit; deflection
 // stays in the stored physical quantity (V, m or N) so no calibration is needed to read.
 #include <cmath>
+#include <cstring>
 #include <fstream>
 #include <map>
 #include <ostream>
@@ -17,6 +18,7 @@
 #include "afm/units.hpp"
 #include "io/format.hpp"
 #include "io/text.hpp"
+#include "io/text_rows.hpp"
 
 namespace afm::io::detail {
 
@@ -199,13 +201,20 @@ void parse_meta_line(std::string_view body, Metadata& m, const std::string& file
   }
 }
 
+// Where each column of a data row goes.
+struct Target {
+  std::vector<double> Segment::*vec = nullptr;  // nullptr for the segment column
+  double factor = 1.0;
+};
+
 ForceCurve parse_native(const FileData& fd) {
   const std::string& file = fd.display;
+  if (fd.is_directory) throw ParseError(file, {}, "is a directory, not a curve file");
   require_text(fd.view(), file, "native reader");
   ForceCurve curve;
   curve.meta.format = "native";
   curve.meta.source_file = file;
-  LineCursor cur(fd.view());
+  FastLines cur(fd.view());
   std::string_view line;
   std::vector<std::string_view> cells;
   std::vector<ColumnSpec> cols;
@@ -267,9 +276,31 @@ ForceCurve parse_native(const FileData& fd) {
                        "header has no deflection_<unit> or force_<unit> column");
   }
   const DeflectionUnit dunit = cols[static_cast<std::size_t>(ci_d)].deflection_unit;
-  std::string_view current_label;
-  std::string current_label_store;
-  std::size_t seg_first_line = 0;
+  const std::size_t ncols = cols.size();
+  const std::size_t seg_col = static_cast<std::size_t>(ci_seg);
+  std::vector<Target> targets(ncols);
+  std::string lateral_unit;
+  for (std::size_t i = 0; i < ncols; ++i) {
+    targets[i].factor = cols[i].factor;
+    switch (cols[i].kind) {
+      case Column::z: targets[i].vec = &Segment::z_m; break;
+      case Column::deflection:
+      case Column::force: targets[i].vec = &Segment::deflection; break;
+      case Column::time: targets[i].vec = &Segment::time_s; break;
+      case Column::height_measured: targets[i].vec = &Segment::height_measured_m; break;
+      case Column::lateral:
+        targets[i].vec = &Segment::lateral;
+        lateral_unit = cols[i].unit_text;
+        break;
+      case Column::segment: break;
+    }
+  }
+
+  // A rough row count (from the length of the first rows) sizes the first segment's
+  // vectors, so that a large file is not copied again and again as they grow.
+  const std::size_t rest_bytes = cur.rest().size();
+  std::string current_label;
+  std::vector<std::size_t> seg_lines;
   std::size_t rows = 0;
   auto start_segment = [&](std::string_view label, std::size_t lineno) {
     Segment s;
@@ -279,53 +310,80 @@ ForceCurve parse_native(const FileData& fd) {
     if (s.kind == SegmentKind::unknown) {
       FileLocation where;
       where.line = lineno;
-      where.column = static_cast<std::size_t>(ci_seg) + 1;
+      where.column = seg_col + 1;
       throw ParseError(file, where,
                        "unknown segment name '" + s.label +
                            "' (expected approach|extend, dwell|pause, retract|withdraw)");
     }
+    if (!lateral_unit.empty()) s.lateral_unit = lateral_unit;
+    if (curve.segments.empty() && rest_bytes > 0) {
+      // Each row is at least (label + 2 * (ncols - 1)) bytes; assume two segments.
+      const std::size_t est = rest_bytes / (label.size() + 1 + 8 * (ncols - 1)) / 2 + 16;
+      for (std::size_t i = 0; i < ncols; ++i)
+        if (targets[i].vec != nullptr) (s.*targets[i].vec).reserve(est);
+    } else if (!curve.segments.empty()) {
+      const std::size_t prev = curve.segments.back().size();
+      for (std::size_t i = 0; i < ncols; ++i)
+        if (targets[i].vec != nullptr) (s.*targets[i].vec).reserve(prev);
+    }
     curve.segments.push_back(std::move(s));
-    current_label_store = std::string(label);
-    current_label = current_label_store;
-    seg_first_line = lineno;
+    current_label = std::string(label);
+    seg_lines.push_back(lineno);
   };
-  std::vector<std::size_t> seg_lines;
-  const std::size_t ncols = cols.size();
+  std::vector<double> vals(ncols);
+  std::string_view label;
   while (cur.next(line)) {
-    std::string_view t = trim(line);
-    if (t.empty() || t.front() == '#') continue;
-    split_cells(t, delim, cells);
+    // Fast path: cells parsed in place; anything unusual falls to the careful path below,
+    // which also words the error.
+    const char* p = line.data();
+    const char* end = p + line.size();
+    bool ok = true;
+    for (std::size_t i = 0; i < ncols && ok; ++i) {
+      const bool last = i + 1 == ncols;
+      if (i == seg_col) {
+        const char* d = last ? end : static_cast<const char*>(std::memchr(p, delim, static_cast<std::size_t>(end - p)));
+        if (d == nullptr) {
+          ok = false;
+          break;
+        }
+        label = trim(std::string_view(p, static_cast<std::size_t>(d - p)));
+        p = last ? end : d + 1;
+        continue;
+      }
+      const char* q = scan_number(p, end, vals[i]);
+      if (q == nullptr) {
+        ok = false;
+      } else if (last) {
+        ok = q == end;
+      } else if (q < end && *q == delim) {
+        p = q + 1;
+      } else {
+        ok = false;
+      }
+    }
     const std::size_t lineno = cur.line_number();
-    if (cells.size() != ncols) {
-      FileLocation where;
-      where.line = lineno;
-      throw ParseError(file, where,
-                       "expected " + std::to_string(ncols) + " cells, found " +
-                           std::to_string(cells.size()) +
-                           (cells.size() < ncols && cur.at_end() ? " (truncated last row?)" : ""));
+    if (!ok || label.empty()) {
+      std::string_view t = trim(line);
+      if (t.empty() || t.front() == '#') continue;
+      split_cells(t, delim, cells);
+      if (cells.size() != ncols) {
+        FileLocation where;
+        where.line = lineno;
+        throw ParseError(file, where,
+                         "expected " + std::to_string(ncols) + " cells, found " +
+                             std::to_string(cells.size()) +
+                             (cells.size() < ncols && cur.at_end() ? " (truncated last row?)" : ""));
+      }
+      for (std::size_t i = 0; i < ncols; ++i) {
+        if (i == seg_col) continue;
+        vals[i] = number_cell(cells[i], file, lineno, i + 1, cols[i].name);
+      }
+      label = cells[seg_col];
     }
-    std::string_view label = cells[static_cast<std::size_t>(ci_seg)];
-    if (curve.segments.empty() || label != current_label) {
-      if (!curve.segments.empty()) seg_lines.push_back(seg_first_line);
-      start_segment(label, lineno);
-    }
+    if (curve.segments.empty() || label != current_label) start_segment(label, lineno);
     Segment& s = curve.segments.back();
     for (std::size_t i = 0; i < ncols; ++i) {
-      const ColumnSpec& c = cols[i];
-      if (c.kind == Column::segment) continue;
-      const double v = number_cell(cells[i], file, lineno, i + 1, c.name) * c.factor;
-      switch (c.kind) {
-        case Column::z: s.z_m.push_back(v); break;
-        case Column::deflection:
-        case Column::force: s.deflection.push_back(v); break;
-        case Column::time: s.time_s.push_back(v); break;
-        case Column::height_measured: s.height_measured_m.push_back(v); break;
-        case Column::lateral:
-          s.lateral.push_back(v);
-          s.lateral_unit = c.unit_text;
-          break;
-        case Column::segment: break;
-      }
+      if (targets[i].vec != nullptr) (s.*targets[i].vec).push_back(vals[i] * targets[i].factor);
     }
     ++rows;
   }
@@ -334,28 +392,7 @@ ForceCurve parse_native(const FileData& fd) {
     where.line = header_line;
     throw ParseError(file, where, "no data rows after the header");
   }
-  seg_lines.push_back(seg_first_line);
-  for (std::size_t i = 0; i < curve.segments.size(); ++i) {
-    const Segment& s = curve.segments[i];
-    if (s.size() < 3) {
-      FileLocation where;
-      where.line = seg_lines[i];
-      throw ParseError(file, where,
-                       fmt::format("segment {} ({}) has {} point{}; at least 3 are needed", i,
-                                   s.label, s.size(), s.size() == 1 ? "" : "s"));
-    }
-    // z must run one way within a segment; a reversal is a warning, not an error.
-    const bool up = s.z_m.back() >= s.z_m.front();
-    std::size_t reversals = 0;
-    for (std::size_t j = 1; j < s.size(); ++j) {
-      if ((up && s.z_m[j] < s.z_m[j - 1]) || (!up && s.z_m[j] > s.z_m[j - 1])) ++reversals;
-    }
-    if (reversals > 0 && s.kind != SegmentKind::dwell && s.kind != SegmentKind::modulation) {
-      curve.warnings.push_back(fmt::format(
-          "segment {} ({}): z is not monotonic ({} reversal{} from line {})", i, s.label,
-          reversals, reversals == 1 ? "" : "s", seg_lines[i]));
-    }
-  }
+  check_segments(curve, file, seg_lines);
   return curve;
 }
 

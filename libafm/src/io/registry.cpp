@@ -18,6 +18,9 @@ const std::vector<Format>& registry() {
   // Add a format: one line here, its probe and opener in its own source file.
   static const std::vector<Format> formats = {
       {"native", "libafm native curve text (# afm-curve: 1)", probe_native, open_native},
+      {"jpk-text", "JPK Data Processing TEXT EXPORT (.txt, .txt.gz)", probe_jpk_text, open_jpk_text},
+      {"nanoscope-text", "Bruker Nanoscope Analysis ASCII force export", probe_nanoscope_text, open_nanoscope_text},
+      {"delimited", "generic delimited table, mapped with --columns", probe_delimited, open_delimited},
   };
   return formats;
 }

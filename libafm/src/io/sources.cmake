@@ -1,5 +1,8 @@
 list(APPEND AFM_SOURCES
   src/io/registry.cpp
   src/io/native.cpp
+  src/io/jpk_text.cpp
+  src/io/nanoscope_text.cpp
+  src/io/delimited.cpp
   src/io/zip.cpp
 )
