@@ -1,1 +1,5 @@
 afm_add_test(NAME test_io_native SOURCES io/native_test.cpp)
+afm_add_test(NAME test_io_jpk_text SOURCES io/jpk_text_test.cpp)
+afm_add_test(NAME test_io_nanoscope_text SOURCES io/nanoscope_text_test.cpp)
+afm_add_test(NAME test_io_delimited SOURCES io/delimited_test.cpp)
+afm_add_test(NAME test_io_real_text SOURCES io/real_text_test.cpp SHARED_DATA)

@@ -206,17 +206,19 @@ bool is_data_row(std::string_view line, std::size_t text_cells, RowInfo& info,
   info.delim = detect_delim(line);
   cut_cells(line, info.delim, cells);
   if (cells.empty()) return false;
+  // The decimal separator that leaves fewer non-numeric cells ('.' on a tie).
+  std::size_t best = cells.size() + 1;
   for (char decimal : {'.', ','}) {
     if (decimal == ',' && info.delim == ',') break;
     std::size_t text = 0;
     for (auto c : cells)
       if (!numeric_cell(c, decimal)) ++text;
-    if (text <= text_cells && text < cells.size()) {
+    if (text < best) {
+      best = text;
       info.decimal = decimal;
-      return true;
     }
   }
-  return false;
+  return best <= text_cells && best < cells.size();
 }
 
 ForceCurve parse(const FileData& fd, const std::string& columns) {
@@ -472,13 +474,8 @@ ForceCurve parse(const FileData& fd, const std::string& columns) {
   return curve;
 }
 
-}  // namespace
-
-int probe_delimited(const FileData& fd) {
-  if (fd.is_directory || fd.bytes.empty()) return 0;
-  const std::string_view head = fd.view().substr(0, 1 << 14);
-  if (head.find('\0') != std::string_view::npos) return 0;
-  // Two rows that are numeric tables of at least two cells: a table, if nothing else.
+// Two rows that are numeric tables of at least two cells.
+bool looks_like_table(std::string_view head) {
   FastLines cur(head);
   std::string_view line;
   std::vector<std::string_view> cells;
@@ -489,13 +486,33 @@ int probe_delimited(const FileData& fd) {
     if (t.empty() || t.front() == '#') continue;
     if (is_data_row(t, 1, info, cells) && cells.size() >= 2) ++rows;
   }
-  return rows >= 2 ? 1 : 0;
+  return rows >= 2;
+}
+
+}  // namespace
+
+// Any text file, at the lowest score: the reader of last resort, which needs --columns.
+int probe_delimited(const FileData& fd) {
+  if (fd.is_directory || fd.bytes.empty()) return 0;
+  const std::string_view head = fd.view().substr(0, 1 << 14);
+  if (head.find('\0') != std::string_view::npos) return 0;
+  std::size_t controls = 0;
+  for (char ch : head) {
+    const auto c = static_cast<unsigned char>(ch);
+    if (c < 0x20 && c != '\n' && c != '\r' && c != '\t' && c != '\f') ++controls;
+  }
+  return controls * 20 > head.size() ? 0 : 1;
 }
 
 std::unique_ptr<CurveReader> open_delimited(std::shared_ptr<const FileData> fd,
                                             const ReadOptions& opts) {
   if (fd->is_directory) throw ParseError(fd->display, {}, "is a directory, not a curve file");
   if (opts.columns.empty()) {
+    if (!looks_like_table(fd->view().substr(0, 1 << 14))) {
+      throw UnsupportedFormat(fd->display +
+                              ": format not recognised (no reader matched its content; use "
+                              "--format to force one, or --columns for a generic table)");
+    }
     throw UnsupportedFormat(fd->display +
                             ": not a known instrument format; it looks like a delimited table: "
                             "map its columns with --columns (e.g. --columns z:nm,deflection:V, or "

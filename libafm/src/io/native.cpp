@@ -396,7 +396,8 @@ ForceCurve parse_native(const FileData& fd) {
   return curve;
 }
 
-std::string fmt_num(double v) { return fmt::format("{:.10g}", v); }
+// Metadata are written with the shortest digits that read back to the same double.
+std::string fmt_num(double v) { return fmt::format("{}", v); }
 
 }  // namespace
 
