@@ -308,10 +308,13 @@ class Parser {
     const KeyValue* idx = block_.find("index");
     const KeyValue* seg_idx = block_.find("segmentIndex");
     long si = -1;
-    if (seg_idx != nullptr) si = static_cast<long>(header_number(*seg_idx, file_));
+    if (seg_idx != nullptr) {
+      const double v = header_number(*seg_idx, file_);
+      if (v >= 0.0 && v < 1e9) si = static_cast<long>(v);
+    }
     const bool new_curve =
         !builder_ || (idx != nullptr && builder_->index && *builder_->index != idx->value) ||
-        (si >= 0 && si <= builder_->last_segment_index);
+        (si >= 0 && builder_->last_segment_index >= 0 && si <= builder_->last_segment_index);
     if (new_curve) {
       if (builder_) finish_curve();
       builder_.emplace();

@@ -362,7 +362,7 @@ ForceCurve parse_native(const FileData& fd) {
       }
     }
     const std::size_t lineno = cur.line_number();
-    if (!ok || label.empty()) {
+    if (!ok || label.empty() || label.front() == '#') {
       std::string_view t = trim(line);
       if (t.empty() || t.front() == '#') continue;
       split_cells(t, delim, cells);

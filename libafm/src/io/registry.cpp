@@ -105,17 +105,19 @@ std::shared_ptr<FileData> load_file(const std::filesystem::path& path) {
 }
 
 void require_text(std::string_view data, const std::string& file, std::string_view reader) {
+  // memchr finds a NUL anywhere at memory speed; control characters are counted in the
+  // first 64 KB only.
+  if (const void* nul = std::memchr(data.data(), 0, data.size()); nul != nullptr) {
+    FileLocation where;
+    where.byte_offset = static_cast<std::size_t>(static_cast<const char*>(nul) - data.data());
+    throw ParseError(file, where,
+                     std::string(reader) + ": binary data (NUL byte); expected a text file");
+  }
   std::size_t controls = 0;
   const std::size_t n = std::min<std::size_t>(data.size(), 1 << 16);
-  for (std::size_t i = 0; i < data.size(); ++i) {
+  for (std::size_t i = 0; i < n; ++i) {
     const auto c = static_cast<unsigned char>(data[i]);
-    if (c == 0) {
-      FileLocation where;
-      where.byte_offset = i;
-      throw ParseError(file, where,
-                       std::string(reader) + ": binary data (NUL byte); expected a text file");
-    }
-    if (i < n && c < 0x20 && c != '\n' && c != '\r' && c != '\t' && c != '\f') ++controls;
+    if (c < 0x20 && c != '\n' && c != '\r' && c != '\t' && c != '\f') ++controls;
   }
   if (n > 0 && controls * 20 > n) {
     throw ParseError(file, {}, std::string(reader) +
