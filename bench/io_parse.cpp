@@ -157,18 +157,25 @@ class RatioReporter : public benchmark::ConsoleReporter {
   void ReportRuns(const std::vector<Run>& runs) override {
     ConsoleReporter::ReportRuns(runs);
     for (const auto& r : runs) {
-      if (r.run_type != Run::RT_Iteration) continue;
+      if (r.run_type != Run::RT_Iteration || r.iterations == 0) continue;
       auto it = r.counters.find("MB_per_s");
-      if (it != r.counters.end()) rate_[r.benchmark_name()] = it->second.value;
+      auto mb = r.counters.find("input_MB");
+      if (it == r.counters.end() || mb == r.counters.end()) continue;
+      rate_[r.benchmark_name()] = it->second.value;
+      wall_[r.benchmark_name()] =
+          mb->second.value / (r.real_accumulated_time / static_cast<double>(r.iterations));
     }
   }
   void Finalize() override {
     ConsoleReporter::Finalize();
+    // MB/s per core is measured on CPU time (what the parsing thread used); on a shared
+    // machine the wall-clock figure is lower and is printed beside it.
     auto show = [this](const char* name, const char* parse, const char* base) {
       auto p = rate_.find(parse), b = rate_.find(base);
       if (p == rate_.end() || b == rate_.end()) return;
-      std::printf("%-9s parse %8.1f MB/s; newline-count baseline %8.1f MB/s; ratio parse/baseline %.3f\n",
-                  name, p->second, b->second, p->second / b->second);
+      std::printf("%-9s parse %8.1f MB/s (wall %7.1f); newline-count baseline %8.1f MB/s (wall %7.1f); "
+                  "ratio parse/baseline %.3f\n",
+                  name, p->second, wall_[parse], b->second, wall_[base], p->second / b->second);
     };
     show("native", "BM_native_parse", "BM_baseline_native_newlines");
     show("jpk-text", "BM_jpk_text_parse", "BM_baseline_jpk_newlines");
@@ -178,7 +185,7 @@ class RatioReporter : public benchmark::ConsoleReporter {
   }
 
  private:
-  std::map<std::string, double> rate_;
+  std::map<std::string, double> rate_, wall_;
 };
 
 }  // namespace
