@@ -62,3 +62,27 @@ TEST(NativeReader, RoundTripsThroughTheWriter) {
   EXPECT_EQ(back[0].meta.sample, "PC");
   fs::remove_all(dir);
 }
+
+TEST(NativeReader, ByteOrderMarkTabsCrLfAndColumnOrder) {
+  auto dir = afm::test::temp_dir("native-bom");
+  auto p = dir / "bom.tsv";
+  afm::test::write_file(p,
+                        "\xEF\xBB\xBF# afm-curve: 1\r\n# spring_constant: 2 N/m\r\n"
+                        "z_um\tforce_pN\tsegment\ttime_ms\r\n"
+                        "0\t1\textend\t0\r\n0.5\t+2\textend\t1\r\n1\t3e1\textend\t2\r\n"
+                        "\r\n# a comment inside the data\r\n"
+                        "1\t4\twithdraw\t3\r\n0.5\t5\twithdraw\t4\r\n0\t-6\twithdraw\t5");
+  auto c = afm::io::read_all(p);
+  ASSERT_EQ(c.size(), 1u);
+  ASSERT_EQ(c[0].segments.size(), 2u);
+  EXPECT_EQ(c[0].segments[0].kind, afm::SegmentKind::approach);
+  EXPECT_EQ(c[0].segments[1].kind, afm::SegmentKind::retract);
+  EXPECT_EQ(c[0].segments[0].deflection_unit, afm::DeflectionUnit::newton);
+  EXPECT_DOUBLE_EQ(c[0].segments[0].z_m[1], 0.5e-6);
+  EXPECT_DOUBLE_EQ(c[0].segments[0].deflection[1], 2e-12);  // a leading + is accepted
+  EXPECT_DOUBLE_EQ(c[0].segments[0].deflection[2], 30e-12);
+  EXPECT_DOUBLE_EQ(c[0].segments[1].deflection[2], -6e-12);
+  EXPECT_DOUBLE_EQ(c[0].segments[1].time_s[2], 5e-3);
+  EXPECT_DOUBLE_EQ(c[0].deflection_m(1)[2], -3e-12);  // F / k
+  fs::remove_all(dir);
+}

@@ -232,7 +232,7 @@ ForceCurve parse(const FileData& fd, const std::string& columns) {
   curve.meta.source_file = file;
   curve.meta.extra["columns"] = columns;
 
-  FastLines cur(fd.view());
+  FastLines cur(without_bom(fd.view()));
   std::string_view line;
   std::vector<std::string_view> cells;
   std::string prev_line, prev_comment;

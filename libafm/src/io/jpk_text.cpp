@@ -267,7 +267,7 @@ class Parser {
   explicit Parser(const FileData& fd) : fd_(fd), file_(fd.display) {}
 
   std::vector<ForceCurve> run() {
-    FastLines cur(fd_.view());
+    FastLines cur(without_bom(fd_.view()));
     std::string_view line;
     bool in_rows = false;
     while (cur.next(line)) {

@@ -154,7 +154,7 @@ ForceCurve parse(const FileData& fd) {
   ForceCurve curve;
   curve.meta.format = "nanoscope-text";
   curve.meta.source_file = file;
-  FastLines cur(fd.view());
+  FastLines cur(without_bom(fd.view()));
   std::string_view line;
   std::string section;
   std::optional<double> zsens_m_per_V, fwd_vel, rev_vel;

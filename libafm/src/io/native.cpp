@@ -214,7 +214,7 @@ ForceCurve parse_native(const FileData& fd) {
   ForceCurve curve;
   curve.meta.format = "native";
   curve.meta.source_file = file;
-  FastLines cur(fd.view());
+  FastLines cur(without_bom(fd.view()));
   std::string_view line;
   std::vector<std::string_view> cells;
   std::vector<ColumnSpec> cols;

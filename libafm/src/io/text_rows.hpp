@@ -48,6 +48,11 @@ class FastLines {
   std::size_t line_ = 0;
 };
 
+/// The text without a leading UTF-8 byte-order mark.
+inline std::string_view without_bom(std::string_view s) {
+  return s.size() >= 3 && s.substr(0, 3) == "\xEF\xBB\xBF" ? s.substr(3) : s;
+}
+
 inline bool is_blank(char c) { return c == ' ' || c == '\t'; }
 
 /// Parses a number at p (leading spaces and one '+' allowed; tabs are left alone, as they
