@@ -9,11 +9,18 @@
 namespace {
 std::vector<afm::ForceCurve> read(const std::string& name, const std::string& text,
                                   const std::string& columns) {
-  static const auto dir = afm::test::temp_dir("delimited");
+  const auto dir = afm::test::temp_dir("delimited");
   afm::test::write_file(dir / name, text);
   afm::io::ReadOptions ro;
   ro.columns = columns;
-  return afm::io::read_all(dir / name, ro);
+  try {
+    auto curves = afm::io::read_all(dir / name, ro);
+    std::filesystem::remove_all(dir);
+    return curves;
+  } catch (...) {
+    std::filesystem::remove_all(dir);
+    throw;
+  }
 }
 }  // namespace
 

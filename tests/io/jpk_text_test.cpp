@@ -10,10 +10,16 @@ namespace fs = std::filesystem;
 
 namespace {
 std::vector<afm::ForceCurve> read_text(const std::string& name, const std::string& text) {
-  static const auto dir = afm::test::temp_dir("jpk-text");
-  const auto p = dir / name;
-  afm::test::write_file(p, text);
-  return afm::io::read_all(p);
+  const auto dir = afm::test::temp_dir("jpk-text");
+  afm::test::write_file(dir / name, text);
+  try {
+    auto curves = afm::io::read_all(dir / name);
+    fs::remove_all(dir);
+    return curves;
+  } catch (...) {
+    fs::remove_all(dir);
+    throw;
+  }
 }
 std::string block(int index, int seg, const char* name, const char* cols, const char* units,
                   const char* slots) {
