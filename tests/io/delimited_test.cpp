@@ -62,6 +62,17 @@ TEST(Delimited, NumericSegmentLabelsTabsAndDecimalCommas) {
   EXPECT_DOUBLE_EQ(c[0].segments[2].z_m[0], 2e-6);
 }
 
+TEST(Delimited, BooleanSegmentLabels) {
+  auto c = read("bool.tab", "# force\theight\tsegment\n1e-10\t3e-6\tFalse\n2e-10\t2e-6\tFalse\n"
+                            "3e-10\t1e-6\tFalse\n3e-10\t1e-6\tTrue\n2e-10\t2e-6\tTrue\n1e-10\t3e-6\tTrue\n",
+                "force:force:N,height:-z:m,segment:segment");
+  ASSERT_EQ(c[0].segments.size(), 2u);
+  EXPECT_EQ(c[0].segments[0].kind, afm::SegmentKind::approach);
+  EXPECT_EQ(c[0].segments[1].kind, afm::SegmentKind::retract);
+  EXPECT_DOUBLE_EQ(c[0].segments[0].z_m[0], -3e-6);  // header from the '#' line, z flipped
+  EXPECT_DOUBLE_EQ(c[0].force_N(1)[2], 1e-10);
+}
+
 TEST(Delimited, SignFlipAndSkippedColumnsAndBlanks) {
   auto c = read("space.dat",
                 "  10  99  0.0\n  9  99  0.1\n  8  99 \t 0.3\n  7  99  0.5\n  8  99  0.1\n  9  99  0.0\n"

@@ -410,10 +410,13 @@ ForceCurve parse(const FileData& fd, const std::string& columns) {
         cuts.push_back({i, n, parse_segment_kind(labels[i]), labels[i]});
       }
     }
-    // Numeric labels (0, 1, 2): first approach, last retract, others dwell.
+    // Numeric or boolean labels (0, 1, 2; False, True): first approach, last retract,
+    // others dwell.
     const bool numeric = std::all_of(cuts.begin(), cuts.end(), [](const Cut& c) {
       double v = 0.0;
-      return parse_double(c.label, v);
+      std::string l;
+      for (char ch : c.label) l += static_cast<char>(std::tolower(static_cast<unsigned char>(ch)));
+      return parse_double(c.label, v) || l == "false" || l == "true";
     });
     for (std::size_t k = 0; k < cuts.size(); ++k) {
       if (numeric) {
