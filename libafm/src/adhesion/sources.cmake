@@ -1,0 +1,7 @@
+list(APPEND AFM_SOURCES
+  src/adhesion/baseline.cpp
+  src/adhesion/contact.cpp
+  src/adhesion/pulloff.cpp
+  src/adhesion/synthetic.cpp
+  src/adhesion/stats.cpp
+)
