@@ -10,3 +10,4 @@ target_link_libraries(afm_tool PRIVATE afm::afm afm_warnings CLI11::CLI11 fmt::f
                       nlohmann_json::nlohmann_json)
 target_compile_definitions(afm_tool PRIVATE AFM_VERSION="${PROJECT_VERSION}")
 install(TARGETS afm_tool RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
+add_subdirectory(gen_campaign)

@@ -52,7 +52,7 @@ struct MixtureOptions {
   std::size_t min_members = 5;
   double min_fraction = 0.1;
   std::size_t max_iterations = 500;
-  double tolerance = 1e-10;  ///< relative change of the log-likelihood
+  double tolerance = 1e-8;  ///< relative change of the log-likelihood
   void validate() const;
 };
 

@@ -268,7 +268,7 @@ MixtureResult detect_populations(std::span<const double> x, const MixtureOptions
     std::string why = "1 component: no mixture lowers the BIC enough";
     for (std::size_t k : order) {
       if (res.bic[0] - res.bic[k - 1] < o.min_bic_improvement) {
-        why = fmt::format("1 component: best mixture ({} components) lowers the BIC by only {:.1f} (< {})",
+        why = fmt::format("1 component: best mixture ({} components) improves the BIC by {:.1f} only (needs >= {})",
                           k, res.bic[0] - res.bic[k - 1], o.min_bic_improvement);
         break;
       }

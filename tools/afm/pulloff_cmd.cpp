@@ -1,0 +1,514 @@
+// afm pulloff FILES...: pull-off deflection and force of every curve (baseline, contact
+// point, snap-off, snap-in, adhesion work, flags), then per-group statistics with a 95 %
+// interval of the mean and Gaussian-mixture populations. Streams curves one at a time;
+// files are spread over the cores (one file: a reader thread feeds an analysis thread).
+#include <unistd.h>
+
+#include <algorithm>
+#include <atomic>
+#include <chrono>
+#include <condition_variable>
+#include <deque>
+#include <iostream>
+#include <map>
+#include <memory>
+#include <mutex>
+#include <sstream>
+#include <thread>
+
+#include <fmt/format.h>
+
+#include "afm/adhesion.hpp"
+#include "afm/error.hpp"
+#include "afm/stats.hpp"
+#include "afm/units.hpp"
+#include "cli_common.hpp"
+#include "commands.hpp"
+
+namespace afm::cli {
+
+namespace {
+
+struct PulloffCmdOptions {
+  InputOptions in;
+  std::string group_by = "sample";
+  bool json = false, csv = false, per_curve = false, quiet = false;
+  std::string coverage = "t";
+  std::string populations = "auto";
+  std::string contact_method = "piecewise";
+  std::string baseline = "auto";
+  double baseline_fraction = 0.6;
+  unsigned threads = 0;
+};
+
+struct CurveRecord {
+  std::string file;
+  std::size_t index = 0;
+  std::string group;
+  adhesion::PulloffResult r;
+  std::optional<double> tip_radius_m, hamaker_J, cutoff_m;
+  std::string population;
+};
+
+struct FileOutput {
+  std::vector<CurveRecord> curves;
+  std::vector<FileError> errors;
+};
+
+// The group key of a curve: each comma-separated field is sample, probe, environment,
+// file, or any other metadata key the file carries (native "# key: value" lines).
+std::string group_key(const std::vector<std::string>& fields, const std::string& file,
+                      const Metadata& m) {
+  std::string key;
+  for (const auto& f : fields) {
+    std::string v;
+    if (f == "sample") v = m.sample;
+    else if (f == "probe") v = m.probe;
+    else if (f == "environment") v = m.environment;
+    else if (f == "file") v = file;
+    else if (auto it = m.extra.find(f); it != m.extra.end()) v = it->second;
+    if (v.empty()) v = "(none)";
+    key += (key.empty() ? "" : "/") + v;
+  }
+  return key;
+}
+
+std::vector<std::string> split_fields(const std::string& s) {
+  std::vector<std::string> out;
+  std::stringstream ss(s);
+  std::string f;
+  while (std::getline(ss, f, ',')) {
+    if (f.empty()) throw InvalidArgument("--group-by: empty field in '" + s + "'");
+    out.push_back(f);
+  }
+  if (out.empty()) throw InvalidArgument("--group-by: give sample, probe, environment, file or a key");
+  return out;
+}
+
+CurveRecord make_record(const std::string& file, std::size_t index, const ForceCurve& c,
+                        const adhesion::PulloffOptions& po, const std::vector<std::string>& fields) {
+  CurveRecord rec;
+  rec.file = file;
+  rec.index = index;
+  rec.group = group_key(fields, file, c.meta);
+  rec.r = adhesion::analyze_pulloff(c, po);
+  rec.tip_radius_m = c.meta.tip_radius_m;
+  rec.hamaker_J = c.meta.hamaker_J;
+  rec.cutoff_m = c.meta.cutoff_distance_m;
+  return rec;
+}
+
+// Progress on stderr: only on a terminal, only for a batch that runs longer than a second.
+class Progress {
+ public:
+  Progress(bool enabled, std::size_t files) : enabled_(enabled && isatty(2) != 0), files_(files) {}
+  void update(std::size_t files_done, std::size_t curves) {
+    if (!enabled_) return;
+    const auto t = std::chrono::steady_clock::now() - start_;
+    if (t < std::chrono::seconds(1)) return;
+    const std::size_t width = 30;
+    const std::size_t fill = files_ > 0 ? width * files_done / files_ : 0;
+    std::cerr << fmt::format("\rafm pulloff [{}{}] {}/{} files, {} curves", std::string(fill, '#'),
+                             std::string(width - fill, ' '), files_done, files_, curves)
+              << std::flush;
+    shown_ = true;
+  }
+  void finish() {
+    if (shown_) std::cerr << "\r" << std::string(79, ' ') << "\r" << std::flush;
+  }
+
+ private:
+  bool enabled_;
+  std::size_t files_;
+  bool shown_ = false;
+  std::chrono::steady_clock::time_point start_ = std::chrono::steady_clock::now();
+};
+
+// Many files: workers take whole files (for_each_curve on one file each), results stay
+// in input order.
+std::vector<FileOutput> run_files(const PulloffCmdOptions& o, const adhesion::PulloffOptions& po,
+                                  const std::vector<std::string>& fields, unsigned nthreads) {
+  const std::size_t nf = o.in.files.size();
+  std::vector<FileOutput> out(nf);
+  std::atomic<std::size_t> next{0}, done{0}, curves{0};
+  auto worker = [&] {
+    while (true) {
+      const std::size_t i = next.fetch_add(1);
+      if (i >= nf) break;
+      InputOptions one = o.in;
+      one.files = {o.in.files[i]};
+      for_each_curve(
+          one,
+          [&](const std::string& file, std::size_t index, ForceCurve& c) {
+            out[i].curves.push_back(make_record(file, index, c, po, fields));
+            curves.fetch_add(1);
+          },
+          out[i].errors);
+      done.fetch_add(1);
+    }
+  };
+  Progress progress(!o.quiet, nf);
+  std::vector<std::thread> pool;
+  for (unsigned t = 0; t < nthreads; ++t) pool.emplace_back(worker);
+  while (done.load() < nf) {
+    std::this_thread::sleep_for(std::chrono::milliseconds(50));
+    progress.update(done.load(), curves.load());
+  }
+  for (auto& t : pool) t.join();
+  progress.finish();
+  return out;
+}
+
+// One file (e.g. a force map): a reader thread parses curves into a bounded queue, this
+// thread analyses them in order, so the map never sits whole in memory.
+std::vector<FileOutput> run_one_file(const PulloffCmdOptions& o, const adhesion::PulloffOptions& po,
+                                     const std::vector<std::string>& fields) {
+  std::vector<FileOutput> out(1);
+  struct Item {
+    std::string file;
+    std::size_t index;
+    ForceCurve curve;
+  };
+  constexpr std::size_t kCapacity = 16;
+  std::deque<Item> queue;
+  std::mutex mu;
+  std::condition_variable cv;
+  bool finished = false;
+  std::vector<FileError> read_errors;
+  std::thread reader([&] {
+    for_each_curve(
+        o.in,
+        [&](const std::string& file, std::size_t index, ForceCurve& c) {
+          std::unique_lock lock(mu);
+          cv.wait(lock, [&] { return queue.size() < kCapacity; });
+          queue.push_back({file, index, std::move(c)});
+          cv.notify_all();
+        },
+        read_errors);
+    std::lock_guard lock(mu);
+    finished = true;
+    cv.notify_all();
+  });
+  Progress progress(!o.quiet, 1);
+  std::size_t count = 0;
+  while (true) {
+    std::optional<Item> item;
+    {
+      std::unique_lock lock(mu);
+      cv.wait_for(lock, std::chrono::milliseconds(100), [&] { return !queue.empty() || finished; });
+      if (!queue.empty()) {
+        item = std::move(queue.front());
+        queue.pop_front();
+        cv.notify_all();
+      } else if (finished) {
+        break;
+      }
+    }
+    progress.update(0, count);
+    if (!item) continue;
+    try {
+      out[0].curves.push_back(make_record(item->file, item->index, item->curve, po, fields));
+    } catch (const Error& e) {
+      out[0].errors.push_back(
+          {item->file + (item->index > 0 ? fmt::format(" (curve {})", item->index) : ""), e.what()});
+    }
+    ++count;
+  }
+  reader.join();
+  progress.finish();
+  out[0].errors.insert(out[0].errors.begin(), read_errors.begin(), read_errors.end());
+  return out;
+}
+
+struct GroupStats {
+  std::string key;
+  std::vector<std::size_t> members;  ///< positions in the curve list (ok curves)
+  std::size_t rejected = 0;
+  stats::Summary deflection, force;
+  std::optional<double> k_mean, r_mean, hamaker_mean, cutoff_mean;
+  stats::MixtureResult mixture;
+  std::vector<stats::Summary> population_force;
+};
+
+std::optional<double> mean_of(const std::vector<double>& v) {
+  if (v.empty()) return std::nullopt;
+  double s = 0;
+  for (double x : v) s += x;
+  return s / static_cast<double>(v.size());
+}
+
+nlohmann::json summary_json(const stats::Summary& s, const char* mean_key, const char* sd_key,
+                            const char* ci_key) {
+  nlohmann::json j;
+  j[mean_key] = s.n > 0 ? nlohmann::json(s.mean) : nlohmann::json(nullptr);
+  j[sd_key] = s.n > 1 ? nlohmann::json(s.sd) : nlohmann::json(nullptr);
+  j[ci_key] = s.n > 1 ? nlohmann::json(s.ci95) : nlohmann::json(nullptr);
+  return j;
+}
+
+int run_pulloff(const PulloffCmdOptions& o) {
+  adhesion::PulloffOptions po;
+  po.contact.method = adhesion::parse_contact_method(o.contact_method);
+  po.baseline.region = baseline::parse_region(o.baseline);
+  po.baseline.fraction = o.baseline_fraction;
+  po.validate();
+  const stats::Coverage coverage = stats::parse_coverage(o.coverage);
+  stats::MixtureOptions mo;
+  if (o.populations != "auto") {
+    std::size_t n = 0;
+    try {
+      n = static_cast<std::size_t>(std::stoul(o.populations));
+    } catch (const std::exception&) {
+      throw InvalidArgument("--populations: expected auto or 1..4, found '" + o.populations + "'");
+    }
+    if (n < 1 || n > 4)
+      throw InvalidArgument("--populations: expected auto or 1..4, found '" + o.populations + "'");
+    mo.fixed_components = n;
+  }
+  mo.validate();
+  const auto fields = split_fields(o.group_by);
+  (void)o.in.read_options();  // bad overrides are a usage error before any work
+
+  unsigned hw = std::max(1u, std::thread::hardware_concurrency());
+  unsigned nthreads = o.threads > 0 ? o.threads : hw;
+  nthreads = static_cast<unsigned>(std::min<std::size_t>(nthreads, o.in.files.size()));
+  std::vector<FileOutput> per_file = (o.in.files.size() == 1 && (o.threads == 0 ? hw : o.threads) > 1)
+                                         ? run_one_file(o, po, fields)
+                                         : run_files(o, po, fields, std::max(1u, nthreads));
+  std::vector<CurveRecord> curves;
+  std::vector<FileError> errors;
+  for (auto& f : per_file) {
+    for (auto& c : f.curves) curves.push_back(std::move(c));
+    for (auto& e : f.errors) errors.push_back(std::move(e));
+  }
+
+  // Groups in order of first appearance.
+  std::vector<GroupStats> groups;
+  std::map<std::string, std::size_t> gindex;
+  for (std::size_t i = 0; i < curves.size(); ++i) {
+    auto [it, fresh] = gindex.emplace(curves[i].group, groups.size());
+    if (fresh) groups.push_back(GroupStats{curves[i].group, {}, 0, {}, {}, {}, {}, {}, {}, {}, {}});
+    GroupStats& g = groups[it->second];
+    if (curves[i].r.ok()) g.members.push_back(i);
+    else ++g.rejected;
+  }
+  for (auto& g : groups) {
+    std::vector<double> d, f, k, r, h, c;
+    for (std::size_t i : g.members) {
+      const auto& rec = curves[i];
+      d.push_back(*rec.r.pulloff_deflection_m);
+      if (rec.r.pulloff_force_N) f.push_back(*rec.r.pulloff_force_N);
+      if (rec.r.spring_constant_N_per_m) k.push_back(*rec.r.spring_constant_N_per_m);
+      if (rec.tip_radius_m) r.push_back(*rec.tip_radius_m);
+      if (rec.hamaker_J) h.push_back(*rec.hamaker_J);
+      if (rec.cutoff_m) c.push_back(*rec.cutoff_m);
+    }
+    g.deflection = stats::summarize(d, coverage);
+    g.force = stats::summarize(f, coverage);
+    g.k_mean = mean_of(k);
+    g.r_mean = mean_of(r);
+    g.hamaker_mean = mean_of(h);
+    g.cutoff_mean = mean_of(c);
+    g.mixture = stats::detect_populations(d, mo, coverage);
+    for (std::size_t p = 0; p < g.mixture.populations.size(); ++p) {
+      std::vector<double> pf;
+      for (std::size_t j = 0; j < g.members.size(); ++j) {
+        if (g.mixture.membership[j] != p) continue;
+        auto& rec = curves[g.members[j]];
+        if (g.mixture.components > 1) rec.population = g.mixture.populations[p].label;
+        if (rec.r.pulloff_force_N) pf.push_back(*rec.r.pulloff_force_N);
+      }
+      g.population_force.push_back(stats::summarize(pf, coverage));
+    }
+  }
+
+  const std::string coverage_name =
+      coverage == stats::Coverage::z ? "z = 1.96" : "Student t (n - 1 degrees of freedom)";
+  if (o.json) {
+    nlohmann::json out;
+    nlohmann::json cj = nlohmann::json::array();
+    for (const auto& rec : curves) {
+      const auto& r = rec.r;
+      nlohmann::json j;
+      j["file"] = rec.file;
+      j["index"] = rec.index;
+      j["ok"] = r.ok();
+      j["flags"] = adhesion::flag_names(r.flags);
+      j["pulloff_deflection_m"] = opt(r.pulloff_deflection_m);
+      j["pulloff_force_N"] = opt(r.pulloff_force_N);
+      j["snap_in_force_N"] = opt(r.snap_in_force_N);
+      j["adhesion_work_J"] = opt(r.adhesion_work_J);
+      j["contact_slope"] = opt(r.contact_slope);
+      j["group"] = rec.group;
+      j["population"] = rec.population.empty() ? nlohmann::json(nullptr) : nlohmann::json(rec.population);
+      j["snap_in_deflection_m"] = opt(r.snap_in_deflection_m);
+      j["snap_in_distance_m"] = opt(r.snap_in_distance_m);
+      j["snap_off_separation_m"] = opt(r.snap_off_separation_m);
+      j["contact_index"] = r.contact.found ? nlohmann::json(r.contact.index) : nlohmann::json(nullptr);
+      j["contact_z_m"] = r.contact.found ? nlohmann::json(r.contact.z_m) : nlohmann::json(nullptr);
+      j["snap_off_index"] = r.snap_off_index ? nlohmann::json(*r.snap_off_index) : nlohmann::json(nullptr);
+      j["baseline_noise_m"] = r.retract_baseline.valid ? nlohmann::json(r.retract_baseline.noise_rms)
+                                                       : nlohmann::json(nullptr);
+      j["spring_constant_N_per_m"] = opt(r.spring_constant_N_per_m);
+      j["tip_radius_m"] = opt(rec.tip_radius_m);
+      j["notes"] = r.notes;
+      cj.push_back(std::move(j));
+    }
+    out["curves"] = std::move(cj);
+    nlohmann::json gj = nlohmann::json::array();
+    for (const auto& g : groups) {
+      nlohmann::json j;
+      j["key"] = g.key;
+      j["group_by"] = o.group_by;
+      j["n"] = g.deflection.n;
+      j["rejected"] = g.rejected;
+      j.update(summary_json(g.deflection, "mean_deflection_m", "std_deflection_m", "ci95_deflection_m"));
+      j["n_force"] = g.force.n;
+      j.update(summary_json(g.force, "mean_force_N", "std_force_N", "ci95_force_N"));
+      j["coverage"] = stats::to_string(coverage);
+      j["coverage_description"] = coverage_name;
+      j["coverage_factor"] = g.deflection.n > 1 ? nlohmann::json(g.deflection.factor) : nlohmann::json(nullptr);
+      j["spring_constant_N_per_m"] = opt(g.k_mean);
+      j["tip_radius_m"] = opt(g.r_mean);
+      if (g.hamaker_mean) j["hamaker_J"] = *g.hamaker_mean;
+      if (g.cutoff_mean) j["cutoff_distance_m"] = *g.cutoff_mean;
+      j["populations_reason"] = g.mixture.reason;
+      nlohmann::json bic = nlohmann::json::array();
+      for (double b : g.mixture.bic) bic.push_back(std::isfinite(b) ? nlohmann::json(b) : nlohmann::json(nullptr));
+      j["bic"] = bic;
+      nlohmann::json pj = nlohmann::json::array();
+      for (std::size_t p = 0; p < g.mixture.populations.size(); ++p) {
+        const auto& pop = g.mixture.populations[p];
+        nlohmann::json q;
+        q["label"] = pop.label;
+        q["n"] = pop.summary.n;
+        q.update(summary_json(pop.summary, "mean_deflection_m", "std_deflection_m", "ci95_deflection_m"));
+        q.update(summary_json(g.population_force[p], "mean_force_N", "std_force_N", "ci95_force_N"));
+        q["weight"] = pop.weight;
+        nlohmann::json mem = nlohmann::json::array();
+        for (std::size_t j2 = 0; j2 < g.members.size(); ++j2)
+          if (g.mixture.membership[j2] == p) mem.push_back(g.members[j2]);
+        q["curves"] = mem;  // positions in "curves"
+        pj.push_back(std::move(q));
+      }
+      j["populations"] = std::move(pj);
+      gj.push_back(std::move(j));
+    }
+    out["groups"] = std::move(gj);
+    out["errors"] = errors_json(errors);
+    out["options"] = {{"contact_method", adhesion::to_string(po.contact.method)},
+                      {"baseline", baseline::to_string(po.baseline.region)},
+                      {"baseline_fraction", po.baseline.fraction},
+                      {"group_by", o.group_by},
+                      {"coverage", stats::to_string(coverage)},
+                      {"populations", o.populations}};
+    std::cout << out.dump(2) << "\n";
+  } else if (o.csv && o.per_curve) {
+    fmt::print("file,index,group,ok,flags,population,pulloff_deflection_m,pulloff_force_N,"
+               "snap_in_force_N,adhesion_work_J,contact_slope\n");
+    auto num = [](const std::optional<double>& v) { return v ? fmt::format("{:.9g}", *v) : std::string(); };
+    for (const auto& rec : curves) {
+      std::string flags;
+      for (const auto& f : adhesion::flag_names(rec.r.flags)) flags += (flags.empty() ? "" : ";") + f;
+      fmt::print("\"{}\",{},\"{}\",{},{},{},{},{},{},{},{}\n", rec.file, rec.index, rec.group,
+                 rec.r.ok() ? 1 : 0, flags, rec.population, num(rec.r.pulloff_deflection_m),
+                 num(rec.r.pulloff_force_N), num(rec.r.snap_in_force_N), num(rec.r.adhesion_work_J),
+                 num(rec.r.contact_slope));
+    }
+  } else if (o.csv) {
+    fmt::print("key,population,n,rejected,mean_deflection_m,std_deflection_m,ci95_deflection_m,"
+               "mean_force_N,std_force_N,ci95_force_N,coverage,spring_constant_N_per_m,tip_radius_m\n");
+    auto num = [](double v, bool have) { return have ? fmt::format("{:.9g}", v) : std::string(); };
+    for (const auto& g : groups) {
+      auto row = [&](const std::string& pop, const stats::Summary& d, const stats::Summary& f,
+                     std::size_t rejected) {
+        fmt::print("\"{}\",{},{},{},{},{},{},{},{},{},{},{},{}\n", g.key, pop, d.n, rejected,
+                   num(d.mean, d.n > 0), num(d.sd, d.n > 1), num(d.ci95, d.n > 1), num(f.mean, f.n > 0),
+                   num(f.sd, f.n > 1), num(f.ci95, f.n > 1), stats::to_string(coverage),
+                   g.k_mean ? fmt::format("{:.9g}", *g.k_mean) : "", g.r_mean ? fmt::format("{:.9g}", *g.r_mean) : "");
+      };
+      row("all", g.deflection, g.force, g.rejected);
+      if (g.mixture.components > 1)
+        for (std::size_t p = 0; p < g.mixture.populations.size(); ++p)
+          row(g.mixture.populations[p].label, g.mixture.populations[p].summary, g.population_force[p], 0);
+    }
+  } else {
+    fmt::print("pull-off by {} ({} curves, 95 % interval of the mean: {})\n", o.group_by, curves.size(),
+               coverage_name);
+    for (const auto& g : groups) {
+      fmt::print("\n{}: n = {}{}\n", g.key, g.deflection.n,
+                 g.rejected > 0 ? fmt::format(" ({} rejected)", g.rejected) : "");
+      if (g.deflection.n == 0) continue;
+      fmt::print("  pull-off deflection: mean {:.2f} nm, SD {:.2f} nm, 95 % interval +- {:.2f} nm\n",
+                 g.deflection.mean / units::nm, g.deflection.sd / units::nm, g.deflection.ci95 / units::nm);
+      if (g.force.n > 0)
+        fmt::print("  pull-off force:      mean {:.2f} nN, SD {:.2f} nN, 95 % interval +- {:.2f} nN\n",
+                   g.force.mean / units::nN, g.force.sd / units::nN, g.force.ci95 / units::nN);
+      fmt::print("  spring constant {}, tip radius {}\n", human(g.k_mean, 1.0, "N/m"),
+                 human(g.r_mean, units::nm, "nm"));
+      fmt::print("  populations: {} ({})\n", g.mixture.components, g.mixture.reason);
+      if (g.mixture.components > 1) {
+        for (std::size_t p = 0; p < g.mixture.populations.size(); ++p) {
+          const auto& s = g.mixture.populations[p].summary;
+          const auto& f = g.population_force[p];
+          fmt::print("    {}: n = {}, mean {:.2f} nm, SD {:.2f} nm, 95 % +- {:.2f} nm; force {:.2f} +- {:.2f} nN\n",
+                     g.mixture.populations[p].label, s.n, s.mean / units::nm, s.sd / units::nm,
+                     s.ci95 / units::nm, f.mean / units::nN, f.ci95 / units::nN);
+        }
+      }
+    }
+    std::size_t nrej = 0;
+    for (const auto& rec : curves) nrej += rec.r.ok() ? 0 : 1;
+    if (nrej > 0) {
+      fmt::print("\nrejected curves ({}):\n", nrej);
+      for (const auto& rec : curves) {
+        if (rec.r.ok()) continue;
+        std::string flags;
+        for (const auto& f : adhesion::flag_names(rec.r.flags)) flags += (flags.empty() ? "" : ", ") + f;
+        fmt::print("  {} (curve {}): {}\n", rec.file, rec.index, flags);
+      }
+    }
+  }
+  report_errors(errors);
+  return batch_exit_code(curves.size(), errors);
+}
+
+}  // namespace
+
+void setup_pulloff(CLI::App& app) {
+  auto opts = std::make_shared<PulloffCmdOptions>();
+  auto* sub = app.add_subcommand(
+      "pulloff",
+      "Pull-off deflection and force per curve (baseline, contact point, snap-off, snap-in, "
+      "adhesion work, quality flags), per-group mean with a 95 % interval and populations");
+  add_input_options(sub, opts->in);
+  sub->add_option("--group-by", opts->group_by,
+                  "Group curves by sample, probe, environment, file, or any metadata key of the "
+                  "file (comma-separated for several, e.g. sample,environment)")
+      ->capture_default_str();
+  sub->add_flag("--json", opts->json, "JSON output (keys in docs/adhesion.md)");
+  sub->add_flag("--csv", opts->csv, "CSV output: one row per group and population");
+  sub->add_flag("--per-curve", opts->per_curve, "With --csv: one row per curve instead");
+  sub->add_option("--coverage", opts->coverage,
+                  "95 % interval of the mean: t (Student t, n-1 dof) or z (1.96)")
+      ->capture_default_str();
+  sub->add_option("--populations", opts->populations,
+                  "Populations per group: auto (Gaussian mixture 1..4 by BIC) or a fixed number; "
+                  "1 disables detection")
+      ->capture_default_str();
+  sub->add_option("--contact-method", opts->contact_method,
+                  "Contact point: piecewise (constant + line fit) or rov (ratio of variances)")
+      ->capture_default_str();
+  sub->add_option("--baseline", opts->baseline,
+                  "Baseline region: auto (far part of the non-contact range) or fixed (farthest "
+                  "30 % of each segment's z range)")
+      ->capture_default_str();
+  sub->add_option("--baseline-fraction", opts->baseline_fraction,
+                  "auto baseline: fraction of the non-contact z range used, farthest first")
+      ->capture_default_str();
+  sub->add_option("--threads", opts->threads, "Worker threads (default: all cores)");
+  sub->add_flag("--quiet,-q", opts->quiet, "No progress bar");
+  set_action(sub, [opts] { return run_pulloff(*opts); });
+}
+
+}  // namespace afm::cli
