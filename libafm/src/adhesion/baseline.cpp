@@ -61,25 +61,28 @@ bool solve(const Sums& s, double z0, double d0, bool tilt, double& a, double& b)
 
 }  // namespace
 
-LineFit fit(std::span<const double> z, std::span<const double> d, double z_lo, double z_hi,
+LineFit fit(std::span<const double> z_all, std::span<const double> d_all, double z_lo, double z_hi,
             bool tilt, double clip_sigma, int clip_iterations) {
   LineFit f;
   f.z_lo_m = z_lo;
   f.z_hi_m = z_hi;
-  const std::size_t n = std::min(z.size(), d.size());
-  if (n == 0) return f;
-  // Centre on the first in-region sample for numerical stability (z ~ 1e-5 m, d ~ 1e-9).
+  const std::size_t n_all = std::min(z_all.size(), d_all.size());
+  if (n_all == 0) return f;
+  // First pass: sums over the window, and its index span. Later passes run over that span
+  // only, without the window test when the window is contiguous (monotonic z).
   double z0 = 0.0, d0 = 0.0;
-  bool have0 = false;
+  std::size_t first = n_all, last = 0;
   Sums s;
-  for (std::size_t i = 0; i < n; ++i) {
-    if (z[i] < z_lo || z[i] > z_hi) continue;
-    if (!have0) {
-      z0 = z[i];
-      d0 = d[i];
-      have0 = true;
+  for (std::size_t i = 0; i < n_all; ++i) {
+    if (z_all[i] < z_lo || z_all[i] > z_hi) continue;
+    if (first == n_all) {
+      // Centre on the first in-region sample for precision (z ~ 1e-5 m, d ~ 1e-9 m).
+      z0 = z_all[i];
+      d0 = d_all[i];
+      first = i;
     }
-    const double zz = z[i] - z0, dd = d[i] - d0;
+    last = i;
+    const double zz = z_all[i] - z0, dd = d_all[i] - d0;
     s.n += 1;
     s.sz += zz;
     s.sd += dd;
@@ -89,13 +92,18 @@ LineFit fit(std::span<const double> z, std::span<const double> d, double z_lo, d
   f.points = static_cast<std::size_t>(s.n);
   double a = 0, b = 0;
   if (!solve(s, z0, d0, tilt, a, b)) return f;
-  double rms = 0.0;
+  const std::span<const double> z = z_all.subspan(first, last - first + 1);
+  const std::span<const double> d = d_all.subspan(first, last - first + 1);
+  const std::size_t n = z.size();
+  const bool contiguous = f.points == n;
   std::size_t kept = f.points;
-  auto residual_rms = [&](double limit, Sums* next) {
+  // Residual rms of the points within `limit` of the line (a, b); with `next`, also the
+  // sums for the refit over those points.
+  auto pass = [&](double limit, Sums* next) {
     double ss = 0.0;
     std::size_t m = 0;
     for (std::size_t i = 0; i < n; ++i) {
-      if (z[i] < z_lo || z[i] > z_hi) continue;
+      if (!contiguous && (z[i] < z_lo || z[i] > z_hi)) continue;
       const double r = d[i] - (a + b * z[i]);
       if (std::abs(r) > limit) continue;
       ss += r * r;
@@ -113,18 +121,19 @@ LineFit fit(std::span<const double> z, std::span<const double> d, double z_lo, d
     kept = m;
     return dof > 0 ? std::sqrt(ss / dof) : 0.0;
   };
-  rms = residual_rms(std::numeric_limits<double>::infinity(), nullptr);
+  double rms = pass(std::numeric_limits<double>::infinity(), nullptr);
   for (int it = 0; it < clip_iterations && rms > 0.0; ++it) {
-    const std::size_t before = kept;
-    Sums next;
     const double limit = clip_sigma * rms;
-    residual_rms(limit, &next);
+    Sums next;
+    pass(limit, &next);
+    if (kept == f.points && it == 0) break;  // nothing beyond the limit: plain fit stands
     double a2 = 0, b2 = 0;
     if (!solve(next, z0, d0, tilt, a2, b2)) break;
+    const std::size_t before = kept;
     a = a2;
     b = b2;
-    rms = residual_rms(limit, nullptr);
-    if (kept == before) break;  // nothing clipped: converged
+    rms = pass(limit, nullptr);
+    if (kept == before) break;  // the kept set is stable
   }
   f.offset = a;
   f.slope = b;

@@ -9,6 +9,7 @@
 
 #include "afm/adhesion.hpp"
 #include "afm/error.hpp"
+#include "adhesion/contact.hpp"
 
 namespace afm::adhesion {
 
@@ -41,42 +42,60 @@ namespace {
 
 // Prefix sums over the samples in surface-last order, in centred, scaled units (nm) so
 // that the variance formulas do not lose precision to the absolute piezo position.
+// Only the prefixes j in [lo, hi] are stored (plus j = 0 and j = n): a search restricted
+// to a window needs no more, and the stores are what the build costs.
 struct Prefix {
-  std::vector<double> z, d, zz, zd, dd;
+  struct S {
+    double z = 0, d = 0, zz = 0, zd = 0, dd = 0;
+  };
+  std::vector<S> v;
+  S total;
+  std::size_t lo = 0, hi = 0, n = 0;
   void build(std::span<const double> zs, std::span<const double> ds, bool reversed, double zc,
-             double scale) {
-    const std::size_t n = zs.size();
-    for (auto* v : {&z, &d, &zz, &zd, &dd}) v->assign(n + 1, 0.0);
+             double scale, std::size_t store_lo, std::size_t store_hi) {
+    n = zs.size();
+    lo = store_lo;
+    hi = std::min(store_hi, n);
+    v.resize(hi - lo + 1);
+    S acc;
     for (std::size_t j = 0; j < n; ++j) {
+      if (j >= lo && j <= hi) v[j - lo] = acc;
       const std::size_t i = reversed ? n - 1 - j : j;
       const double x = (zs[i] - zc) * scale, y = ds[i] * scale;
-      z[j + 1] = z[j] + x;
-      d[j + 1] = d[j] + y;
-      zz[j + 1] = zz[j] + x * x;
-      zd[j + 1] = zd[j] + x * y;
-      dd[j + 1] = dd[j] + y * y;
+      acc.z += x;
+      acc.d += y;
+      acc.zz += x * x;
+      acc.zd += x * y;
+      acc.dd += y * y;
     }
+    if (hi == n) v[n - lo] = acc;
+    total = acc;
+  }
+  S at(std::size_t j) const {
+    if (j == 0) return {};
+    if (j == n) return total;
+    return v[j - lo];
   }
   // Sum over [a, b).
-  double sz(std::size_t a, std::size_t b) const { return z[b] - z[a]; }
-  double sd(std::size_t a, std::size_t b) const { return d[b] - d[a]; }
-  double szz(std::size_t a, std::size_t b) const { return zz[b] - zz[a]; }
-  double szd(std::size_t a, std::size_t b) const { return zd[b] - zd[a]; }
-  double sdd(std::size_t a, std::size_t b) const { return dd[b] - dd[a]; }
+  S sum(std::size_t a, std::size_t b) const {
+    const S A = at(a), B = at(b);
+    return {B.z - A.z, B.d - A.d, B.zz - A.zz, B.zd - A.zd, B.dd - A.dd};
+  }
   double var_d(std::size_t a, std::size_t b) const {  // population variance over [a, b)
-    const double n = static_cast<double>(b - a), m = sd(a, b) / n;
-    return std::max(0.0, sdd(a, b) / n - m * m);
+    const S s = sum(a, b);
+    const double k = static_cast<double>(b - a), m = s.d / k;
+    return std::max(0.0, s.dd / k - m * m);
   }
   double sse_const(std::size_t a, std::size_t b) const {
-    const double n = static_cast<double>(b - a), s = sd(a, b);
-    return std::max(0.0, sdd(a, b) - s * s / n);
+    const S s = sum(a, b);
+    return std::max(0.0, s.dd - s.d * s.d / static_cast<double>(b - a));
   }
   // Least-squares line y = p + q x over [a, b); returns its SSE.
   double line(std::size_t a, std::size_t b, double& p, double& q) const {
-    const double n = static_cast<double>(b - a);
-    const double mx = sz(a, b) / n, my = sd(a, b) / n;
-    const double vxx = szz(a, b) - n * mx * mx, vxy = szd(a, b) - n * mx * my,
-                 vyy = sdd(a, b) - n * my * my;
+    const S s = sum(a, b);
+    const double k = static_cast<double>(b - a);
+    const double mx = s.z / k, my = s.d / k;
+    const double vxx = s.zz - k * mx * mx, vxy = s.zd - k * mx * my, vyy = s.dd - k * my * my;
     if (!(vxx > 0.0)) {
       q = 0.0;
       p = my;
@@ -94,6 +113,14 @@ thread_local Prefix tl_prefix;
 
 ContactPoint find_contact_point(std::span<const double> zs, std::span<const double> ds,
                                 double noise_rms, const ContactOptions& o) {
+  return detail::find_contact_point_near(zs, ds, noise_rms, o, nullptr);
+}
+
+namespace detail {
+
+ContactPoint find_contact_point_near(std::span<const double> zs, std::span<const double> ds,
+                                     double noise_rms, const ContactOptions& o,
+                                     const ContactPoint* near) {
   ContactPoint cp;
   const std::size_t n = std::min(zs.size(), ds.size());
   const std::size_t m = std::max<std::size_t>(o.min_contact_points, 2);
@@ -108,29 +135,55 @@ ContactPoint find_contact_point(std::span<const double> zs, std::span<const doub
 
   const double zc = zs[at(n / 2)];
   constexpr double kScale = 1e9;  // m -> nm inside
-  Prefix& P = tl_prefix;
-  P.build(zs.first(n), ds.first(n), reversed, zc, kScale);
-
   std::size_t split = 0;
+  // A previous estimate (before a baseline refit) narrows the search to its neighbourhood.
+  std::size_t lo = 0, hi = n;
+  if (near != nullptr && near->found) {
+    const std::size_t j0 = reversed ? n - 1 - near->split : near->split;
+    const std::size_t half = std::max<std::size_t>(10, n / 100);
+    lo = j0 > half ? j0 - half : 0;
+    hi = std::min(n, j0 + half + 1);
+  }
+  const std::size_t w = std::max<std::size_t>(
+      5, static_cast<std::size_t>(o.rov_window_fraction * static_cast<double>(n)));
+  const std::size_t pad = o.method == ContactMethod::ratio_of_variances ? w + 1 : 0;
+  Prefix& P = tl_prefix;
+  P.build(zs.first(n), ds.first(n), reversed, zc, kScale, lo > pad ? lo - pad : 0, hi + pad + 1);
   if (o.method == ContactMethod::piecewise) {
-    // Piecewise model: constant on [0, j), free line on [j, n); least total SSE.
-    double best = std::numeric_limits<double>::infinity();
-    for (std::size_t j = m; j + m <= n; ++j) {
+    // Piecewise model: constant on [0, j), free line on [j, n); least total SSE. The cost
+    // changes by one residual per step, so a scan every 4th split and then every split
+    // within 8 of the best finds the same minimum at a third of the cost.
+    const std::size_t jlo = std::max(m, lo), jhi = std::min(hi, n - m + 1);
+    if (jlo >= jhi) return cp;
+    auto cost = [&](std::size_t j) {
       double p, q;
-      const double cost = P.sse_const(0, j) + P.line(j, n, p, q);
-      if (cost < best) {
-        best = cost;
+      return P.sse_const(0, j) + P.line(j, n, p, q);
+    };
+    double best = std::numeric_limits<double>::infinity();
+    const std::size_t stride = (jhi - jlo) > 64 ? 4 : 1;
+    for (std::size_t j = jlo; j < jhi; j += stride) {
+      const double c = cost(j);
+      if (c < best) {
+        best = c;
         split = j;
+      }
+    }
+    if (stride > 1) {
+      const std::size_t a = split > jlo + 8 ? split - 8 : jlo, b = std::min(jhi, split + 9);
+      for (std::size_t j = a; j < b; ++j) {
+        const double c = cost(j);
+        if (c < best) {
+          best = c;
+          split = j;
+        }
       }
     }
   } else {
     // Gavara (2016) ratio of variances: RoV(i) = var(d[i+1..i+N]) / var(d[i-N..i-1]).
-    const std::size_t w = std::max<std::size_t>(
-        5, static_cast<std::size_t>(o.rov_window_fraction * static_cast<double>(n)));
     if (n < 2 * w + 3) return cp;
     const double floor_var = std::max(P.var_d(0, n) * 1e-12, 1e-300);
     double best = -1.0;
-    for (std::size_t i = w; i + w + 1 <= n - 1; ++i) {
+    for (std::size_t i = std::max(w, lo); i + w + 1 <= n - 1 && i < hi; ++i) {
       const double r = P.var_d(i + 1, i + 1 + w) / (P.var_d(i - w, i) + floor_var);
       if (r > best) {
         best = r;
@@ -161,6 +214,8 @@ ContactPoint find_contact_point(std::span<const double> zs, std::span<const doub
   cp.found = true;
   return cp;
 }
+
+}  // namespace detail
 
 std::vector<double> tip_sample_separation(std::span<const double> z, std::span<const double> d,
                                           double z_contact_m) {

@@ -8,6 +8,7 @@
 
 #include "afm/adhesion.hpp"
 #include "afm/error.hpp"
+#include "adhesion/contact.hpp"
 
 namespace afm::adhesion {
 
@@ -51,14 +52,15 @@ Range fixed_window(const baseline::Options& o, Range zr) {
 }
 
 baseline::LineFit fit_window(std::span<const double> z, std::span<const double> d, Range w,
-                             const baseline::Options& o) {
-  return baseline::fit(z, d, w.lo, w.hi, o.tilt, o.clip_sigma, o.clip_iterations);
+                             const baseline::Options& o, bool final_fit) {
+  // The first pass of the automatic region only locates the surface: no clipping there.
+  return baseline::fit(z, d, w.lo, w.hi, o.tilt, o.clip_sigma, final_fit ? o.clip_iterations : 0);
 }
 
 void residual(std::span<const double> z, std::span<const double> d, const baseline::LineFit& f,
               std::vector<double>& out) {
-  out.assign(d.begin(), d.end());
-  baseline::subtract(f, z, out);
+  out.resize(d.size());
+  for (std::size_t i = 0; i < d.size(); ++i) out[i] = d[i] - (f.offset + f.slope * z[i]);
 }
 
 struct RetractDip {
@@ -144,18 +146,20 @@ PulloffResult analyze_pulloff(std::span<const double> az, std::span<const double
   // ---- approach: baseline, contact point, snap-in
   if (have_a) {
     const Range zr = z_range(az);
-    res.approach_baseline = fit_window(az, ad, fixed_window(o.baseline, zr), o.baseline);
+    res.approach_baseline = fit_window(az, ad, fixed_window(o.baseline, zr), o.baseline, !automatic);
     if (res.approach_baseline.valid) {
       residual(az, ad, res.approach_baseline, a);
       res.contact = find_contact_point(az, a, res.approach_baseline.noise_rms, o.contact);
       if (automatic && res.contact.found) {
         const double z_surface = std::min(az[res.contact.split], res.contact.z_m);
         const Range w{zr.lo, zr.lo + o.baseline.fraction * (z_surface - zr.lo)};
-        auto refit = fit_window(az, ad, w, o.baseline);
+        auto refit = fit_window(az, ad, w, o.baseline, true);
         if (refit.valid) {
           res.approach_baseline = refit;
           residual(az, ad, res.approach_baseline, a);
-          res.contact = find_contact_point(az, a, res.approach_baseline.noise_rms, o.contact);
+          const ContactPoint first = res.contact;
+          res.contact = detail::find_contact_point_near(az, a, res.approach_baseline.noise_rms,
+                                                        o.contact, &first);
         } else {
           res.approach_baseline.points = refit.points;  // report how short it was
         }
@@ -196,14 +200,14 @@ PulloffResult analyze_pulloff(std::span<const double> az, std::span<const double
   if (have_r) {
     const Range zr = z_range(rz);
     const bool contact_first = rz.front() >= rz.back();  // retract starts at the surface
-    res.retract_baseline = fit_window(rz, rd, fixed_window(o.baseline, zr), o.baseline);
+    res.retract_baseline = fit_window(rz, rd, fixed_window(o.baseline, zr), o.baseline, !automatic);
     if (res.retract_baseline.valid) {
       residual(rz, rd, res.retract_baseline, r);
       RetractDip dip = find_dip(r, contact_first, o.dip_window, res.retract_baseline.noise_rms);
       if (automatic) {
         const double z_surface = dip.dip ? rz[dip.imin] : leave_contact_z(rz, r, contact_first);
         const Range w{zr.lo, zr.lo + o.baseline.fraction * (z_surface - zr.lo)};
-        auto refit = fit_window(rz, rd, w, o.baseline);
+        auto refit = fit_window(rz, rd, w, o.baseline, true);
         if (refit.valid) {
           res.retract_baseline = refit;
           residual(rz, rd, res.retract_baseline, r);
