@@ -55,7 +55,8 @@ const std::vector<std::shared_ptr<afm::io::detail::FileData>>& texts() {
 
 void BM_PulloffChain(benchmark::State& state) {
   const auto& cs = curves();
-  const ad::PulloffOptions o;
+  ad::PulloffOptions o;
+  o.contact.method = ad::ContactMethod::piecewise;
   std::size_t i = 0;
   for (auto _ : state) {
     auto r = ad::analyze_pulloff(cs[i++ % kCurves], o);
@@ -116,7 +117,7 @@ int main(int argc, char** argv) {
         "\nadhesion chain (piecewise contact), 2 x 2000 points, 1 thread: {:.0f} curves/s "
         "(target >= 20000)\n",
         1.0 / chain);
-    if (rov > 0) std::cout << fmt::format("adhesion chain (ratio of variances): {:.0f} curves/s\n", 1.0 / rov);
+    if (rov > 0) std::cout << fmt::format("adhesion chain (ratio of variances, the default): {:.0f} curves/s (target >= 20000)\n", 1.0 / rov);
     std::cout << fmt::format("native parse of the same curves (text in memory): {:.0f} curves/s\n", 1.0 / parse);
     std::cout << fmt::format("ratio chain time / parse time: {:.3f} (the analysis costs {:.1f} % of the parse)\n",
                              chain / parse, 100.0 * chain / parse);

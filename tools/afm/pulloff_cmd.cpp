@@ -35,7 +35,7 @@ struct PulloffCmdOptions {
   bool json = false, csv = false, per_curve = false, quiet = false;
   std::string coverage = "t";
   std::string populations = "auto";
-  std::string contact_method = "piecewise";
+  std::string contact_method = "rov";
   std::string baseline = "auto";
   double baseline_fraction = 0.6;
   unsigned threads = 0;
@@ -497,7 +497,7 @@ void setup_pulloff(CLI::App& app) {
                   "1 disables detection")
       ->capture_default_str();
   sub->add_option("--contact-method", opts->contact_method,
-                  "Contact point: piecewise (constant + line fit) or rov (ratio of variances)")
+                  "Contact point: rov (ratio of variances, Gavara 2016) or piecewise (constant + line fit)")
       ->capture_default_str();
   sub->add_option("--baseline", opts->baseline,
                   "Baseline region: auto (far part of the non-contact range) or fixed (farthest "

@@ -35,7 +35,9 @@ const char* to_string(ContactMethod m);  ///< "piecewise", "rov"
 ContactMethod parse_contact_method(const std::string& text);
 
 struct ContactOptions {
-  ContactMethod method = ContactMethod::piecewise;
+  /// Default: ratio of variances, the closer of the two to the nanite oracles on the real
+  /// JPK curves (docs/adhesion.md).
+  ContactMethod method = ContactMethod::ratio_of_variances;
   /// Ratio of variances: window N as a fraction of the segment's points (at least 5).
   double rov_window_fraction = 0.03;
   /// Fewer samples than this in contact: no contact.
@@ -51,7 +53,8 @@ struct ContactPoint {
                            ///< or beyond the zero crossing after a jump to contact)
   std::size_t split = 0;   ///< the method's own split index
   double z_m = 0.0;        ///< piezo position of zero deflection on the contact line
-  double slope = 0.0;      ///< d(deflection)/dz of the contact line (1 for a rigid contact)
+  double slope = 0.0;      ///< d(deflection)/dz over the upper half of the contact region
+                           ///< (1 for a rigid contact, below 1 for a compliant one)
 };
 
 /// Contact point of an approach segment whose baseline was already subtracted (z

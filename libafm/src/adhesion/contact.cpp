@@ -191,12 +191,42 @@ ContactPoint find_contact_point_near(std::span<const double> zs, std::span<const
       }
     }
   }
+  // A jump to contact: when the deflection dips below the baseline after the split (by more
+  // than 3 sigma), the contact starts at the bottom of the jump, whatever the method found
+  // (the ratio of variances reacts to the attractive tail before the jump).
+  {
+    std::size_t jmin = split;
+    for (std::size_t j = split; j < n; ++j)
+      if (ds[at(j)] < ds[at(jmin)]) jmin = j;
+    if (ds[at(jmin)] < -3.0 * noise_rms && ds[at(jmin)] < 0.0) split = jmin;
+  }
   if (n - split < m) return cp;
   double p, q;
   P.line(split, n, p, q);
   if (!(q > 0.0)) return cp;  // deflection must grow toward the surface
   cp.split = at(split);
-  cp.slope = q;  // nm/nm: dimensionless
+  // The quality figure: the slope of the upper half of the contact region, where the
+  // contact is established (a curved, Hertz-like onset or a split a few samples early
+  // would lower a slope fitted from the split).
+  {
+    // (Direct sums: the prefix table only holds the search window.)
+    const std::size_t upper = split + (n - split) / 2;
+    double qu = q;
+    if (n - upper >= m) {
+      double sx = 0, sy = 0, sxx = 0, sxy = 0;
+      for (std::size_t j = upper; j < n; ++j) {
+        const double x = (zs[at(j)] - zc) * kScale, y = ds[at(j)] * kScale;
+        sx += x;
+        sy += y;
+        sxx += x * x;
+        sxy += x * y;
+      }
+      const double k = static_cast<double>(n - upper);
+      const double vxx = sxx - sx * sx / k;
+      if (vxx > 0.0) qu = (sxy - sx * sy / k) / vxx;
+    }
+    cp.slope = qu;  // nm/nm: dimensionless
+  }
   // After a jump to contact the first contact sample sits below the baseline; the zero
   // deflection point is then where the contact line crosses zero.
   const double first = ds[at(split)];
