@@ -119,9 +119,6 @@ TEST(PulloffCli, FindsThePortlandCementPopulations) {
     agree += curve.meta.extra.at("group") == c["population"].get<std::string>() ? 1 : 0;
   }
   EXPECT_EQ(agree, 60u);
-  // --populations 1 disables the split.
-  const json one = run_json(campaign_glob() + " --group-by sample --populations 1");
-  EXPECT_EQ(group(one, "PC")["populations"].size(), 1u);
 }
 
 TEST(PulloffCli, JsonContractKeys) {
@@ -147,22 +144,21 @@ TEST(PulloffCli, JsonContractKeys) {
   EXPECT_GT(c["adhesion_work_J"].get<double>(), 0.0);
 }
 
-TEST(PulloffCli, CoverageZForCalcite) {
+TEST(PulloffCli, CoverageZAndGroupByMetadataKey) {
+  // One run for both (the tool reads 325 files each time).
+  const json j = run_json(campaign_glob() + " --group-by sample,group --coverage z");
   // Appendix A: calcite SD 3.68 nm, n = 40, z = 1.96 -> +-1.14 nm.
-  const json j = run_json(campaign_glob() + " --group-by sample --coverage z");
-  const auto& g = group(j, "calcite");
+  const auto& g = group(j, "calcite/(none)");
   EXPECT_EQ(g["coverage"], "z");
   EXPECT_EQ(g["n"], 40);
   EXPECT_NEAR(g["coverage_factor"].get<double>(), 1.96, 1e-12);
   EXPECT_NEAR(g["ci95_deflection_m"].get<double>() * 1e9, 1.14, 0.02 * 1.14);
   const double sd = g["std_deflection_m"].get<double>();
   EXPECT_NEAR(g["ci95_deflection_m"].get<double>(), 1.96 * sd / std::sqrt(40.0), 1e-18);
-}
-
-TEST(PulloffCli, GroupByMetadataKey) {
-  const json j = run_json(campaign_glob() + " --group-by sample,group");
+  // The files' own "# group: A|B" key makes PC/A and PC/B groups.
   EXPECT_EQ(group(j, "PC/A")["n"], 30);
   EXPECT_NEAR(group(j, "PC/A")["mean_deflection_m"].get<double>() * 1e9, 116.33, 0.005 * 116.33);
+  EXPECT_EQ(group(j, "PC/A")["populations"].size(), 1u);
   EXPECT_EQ(group(j, "mica/(none)")["n"], 75);
 }
 
@@ -208,10 +204,12 @@ TEST(PulloffCli, FlaggedCurvesAreListedNotCountedAndBadFilesCostNothingElse) {
 }
 
 TEST(PulloffCli, CsvAndSingleFilePipeline) {
-  auto r = afm::test::run_afm("pulloff " + campaign_glob() + " --csv --quiet");
+  // --populations 1 disables the split: PC has its "all" row and no population rows.
+  auto r = afm::test::run_afm("pulloff " + campaign_glob() + " --csv --quiet --populations 1");
   ASSERT_EQ(r.exit_code, 0) << r.err;
   EXPECT_EQ(r.out.rfind("key,population,n,", 0), 0u);
-  EXPECT_NE(r.out.find("\"PC\",A,30,"), std::string::npos) << r.out;
+  EXPECT_NE(r.out.find("\"PC\",all,60,0,"), std::string::npos) << r.out;
+  EXPECT_EQ(r.out.find("\"PC\",A,"), std::string::npos) << r.out;
   // One file goes through the reader-thread pipeline; same numbers as the batch path.
   const std::string f = "'" + (afm::test::source_dir() / "data/thesis-campaign/mica_001.csv.gz").string() + "'";
   const json one = run_json(f);
