@@ -119,8 +119,9 @@ int main(int argc, char** argv) {
         1.0 / chain);
     if (rov > 0) std::cout << fmt::format("adhesion chain (ratio of variances, the default): {:.0f} curves/s (target >= 20000)\n", 1.0 / rov);
     std::cout << fmt::format("native parse of the same curves (text in memory): {:.0f} curves/s\n", 1.0 / parse);
-    std::cout << fmt::format("ratio chain time / parse time: {:.3f} (the analysis costs {:.1f} % of the parse)\n",
-                             chain / parse, 100.0 * chain / parse);
+    std::cout << fmt::format("ratio chain time / parse time: piecewise {:.3f}, rov {:.3f} "
+                             "(the analysis costs {:.1f} % / {:.1f} % of the parse)\n",
+                             chain / parse, rov / parse, 100.0 * chain / parse, 100.0 * rov / parse);
   }
   return 0;
 }

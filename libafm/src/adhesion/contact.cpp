@@ -182,12 +182,32 @@ ContactPoint find_contact_point_near(std::span<const double> zs, std::span<const
     // Gavara (2016) ratio of variances: RoV(i) = var(d[i+1..i+N]) / var(d[i-N..i-1]).
     if (n < 2 * w + 3) return cp;
     const double floor_var = std::max(P.var_d(0, n) * 1e-12, 1e-300);
+    // Windows of w samples make the ratio change slowly with i: scan every (w/8)-th i,
+    // then every i within two strides of the best.
+    const std::size_t ilo = std::max(w, lo);
+    const std::size_t ihi = std::min(hi, n - 1 - w);  // i + w + 1 <= n - 1
+    if (ilo >= ihi) return cp;
+    auto rov = [&](std::size_t i) {
+      return P.var_d(i + 1, i + 1 + w) / (P.var_d(i - w, i) + floor_var);
+    };
+    const std::size_t stride = std::max<std::size_t>(1, w / 8);
     double best = -1.0;
-    for (std::size_t i = std::max(w, lo); i + w + 1 <= n - 1 && i < hi; ++i) {
-      const double r = P.var_d(i + 1, i + 1 + w) / (P.var_d(i - w, i) + floor_var);
+    for (std::size_t i = ilo; i < ihi; i += stride) {
+      const double r = rov(i);
       if (r > best) {
         best = r;
         split = i;
+      }
+    }
+    if (stride > 1) {
+      const std::size_t a = split > ilo + 2 * stride ? split - 2 * stride : ilo;
+      const std::size_t b = std::min(ihi, split + 2 * stride + 1);
+      for (std::size_t i = a; i < b; ++i) {
+        const double r = rov(i);
+        if (r > best) {
+          best = r;
+          split = i;
+        }
       }
     }
   }
