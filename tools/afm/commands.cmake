@@ -1,4 +1,6 @@
 list(APPEND AFM_TOOL_SOURCES
   afm/inspect_cmd.cpp
   afm/convert_cmd.cpp
+  afm/dem_cmd.cpp
+  afm/simulate_cmd.cpp
 )

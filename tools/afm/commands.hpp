@@ -9,5 +9,7 @@ namespace afm::cli {
 
 void setup_inspect(CLI::App& app);
 void setup_convert(CLI::App& app);
+void setup_dem(CLI::App& app);
+void setup_simulate(CLI::App& app);
 
 }  // namespace afm::cli

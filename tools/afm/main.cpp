@@ -16,6 +16,8 @@ int main(int argc, char** argv) {
 
   setup_inspect(app);
   setup_convert(app);
+  setup_dem(app);
+  setup_simulate(app);
 
   try {
     app.parse(argc, argv);

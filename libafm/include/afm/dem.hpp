@@ -282,6 +282,17 @@ PulloffRun run_pulloff(const PulloffScenario& s);
 /// same chain and contact stiffness, same travel), for cross-checks.
 ForceCurve quasi_static_pulloff(const PulloffScenario& s, std::size_t points = 4000);
 
+/// Reads a scenario from a TOML file (keys in docs/dem.md) over `base`. Values are
+/// numbers in SI or strings with a unit ("20um", "0.111e-20J", "1um/s"). Unknown keys and
+/// wrong types are ParseErrors naming the key, line and column.
+PulloffScenario read_pulloff_scenario(const std::string& toml_file, PulloffScenario base = {});
+
+/// A scenario matching a measured curve: k (spring_constant), R (tip_radius, particle
+/// diameter 2R), A (hamaker), D0 (cutoff_distance), speed (velocity) and the z range
+/// (approach start to the approach minimum = start gap, the rest = press travel; the
+/// retract minimum z sets how far the retract goes). Missing k, R, A -> MissingMetadata.
+PulloffScenario scenario_from_curve(const ForceCurve& curve, PulloffScenario base = {});
+
 /// LAMMPS input reproducing the scenario (ideal spring, smooth DMT cohesion with the
 /// same surface energy gamma = A/(24 pi D0^2)): pair style granular, fix wall/gran
 /// granular dmt, fix spring couple. Writes tip and piezo z every `output_every` steps
@@ -295,5 +306,20 @@ LammpsExport export_lammps(const PulloffScenario& s, const std::string& dump_fil
 
 /// Reads the file written by the exported input and turns it into a ForceCurve.
 ForceCurve read_lammps_output(const PulloffScenario& s, const std::string& dump_file);
+
+/// The LAMMPS executable on PATH (lmp, lmp_serial, lmp_mpi; AFM_LAMMPS overrides), or
+/// nullopt.
+std::optional<std::string> find_lammps_executable();
+
+struct LammpsRun {
+  ForceCurve curve;
+  double pulloff_deflection_m = 0;  ///< same simple min-minus-baseline rule as ours
+  double wall_s = 0;                ///< LAMMPS process wall time (start-up included)
+  std::size_t steps = 0;
+  std::string executable;
+};
+/// Exports the scenario, runs LAMMPS on it in `work_dir` and reads the result. Throws
+/// Error when LAMMPS is absent or fails (its exit status and the log path in the message).
+LammpsRun run_lammps(const PulloffScenario& s, const std::string& work_dir);
 
 }  // namespace afm::dem

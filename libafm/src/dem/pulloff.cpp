@@ -2,6 +2,8 @@
 // counterpart, and the LAMMPS export (afm/dem.hpp).
 #include <chrono>
 #include <cmath>
+#include <cstdlib>
+#include <filesystem>
 #include <fstream>
 #include <sstream>
 
@@ -395,6 +397,59 @@ ForceCurve read_lammps_output(const PulloffScenario& s, const std::string& dump_
   c.segments.push_back(std::move(ret));
   fill_metadata(s, c.meta, "LAMMPS (exported by libafm)");
   return c;
+}
+
+std::optional<std::string> find_lammps_executable() {
+  if (const char* env = std::getenv("AFM_LAMMPS"); env != nullptr && *env != '\0') {
+    if (std::filesystem::exists(env)) return std::string(env);
+    return std::nullopt;
+  }
+  const char* path = std::getenv("PATH");
+  if (path == nullptr) return std::nullopt;
+  std::string p(path);
+  for (const char* name : {"lmp", "lmp_serial", "lmp_mpi"}) {
+    std::size_t start = 0;
+    while (start <= p.size()) {
+      const std::size_t end = std::min(p.find(':', start), p.size());
+      const std::filesystem::path dir = p.substr(start, end - start);
+      std::error_code ec;
+      const auto candidate = dir / name;
+      if (!dir.empty() && std::filesystem::is_regular_file(candidate, ec)) return candidate.string();
+      start = end + 1;
+    }
+  }
+  return std::nullopt;
+}
+
+LammpsRun run_lammps(const PulloffScenario& s, const std::string& work_dir) {
+  const auto exe = find_lammps_executable();
+  if (!exe) throw Error("LAMMPS: no lmp, lmp_serial or lmp_mpi on PATH (set AFM_LAMMPS to its path)");
+  const std::filesystem::path dir(work_dir);
+  std::filesystem::create_directories(dir);
+  const auto dump = (dir / "afm_lammps_out.txt").string();
+  const auto input = dir / "in.afm_pulloff";
+  const auto log = dir / "log.lammps";
+  std::filesystem::remove(dump);
+  const LammpsExport ex = export_lammps(s, dump);
+  {
+    std::ofstream f(input);
+    f << ex.input;
+    if (!f) throw Error("LAMMPS: cannot write " + input.string());
+  }
+  const std::string cmd = fmt::format("'{}' -in '{}' -log '{}' -screen none -nocite >/dev/null 2>&1", *exe,
+                                      input.string(), log.string());
+  const auto t0 = std::chrono::steady_clock::now();
+  const int status = std::system(cmd.c_str());
+  const auto t1 = std::chrono::steady_clock::now();
+  if (status != 0)
+    throw Error(fmt::format("LAMMPS: {} exited with status {} (see {})", *exe, status, log.string()));
+  LammpsRun r;
+  r.executable = *exe;
+  r.steps = ex.steps;
+  r.wall_s = std::chrono::duration<double>(t1 - t0).count();
+  r.curve = read_lammps_output(s, dump);
+  r.pulloff_deflection_m = sim::simple_pulloff(r.curve).pulloff_deflection_m;
+  return r;
 }
 
 }  // namespace afm::dem
