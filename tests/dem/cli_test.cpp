@@ -1,0 +1,92 @@
+// afm dem / afm simulate end to end: printed JSON values and exit codes.
+#include <cmath>
+#include <filesystem>
+#include <fstream>
+
+#include <gtest/gtest.h>
+#include <nlohmann/json.hpp>
+
+#include "test_support.hpp"
+
+using afm::test::run_afm;
+
+namespace {
+
+// Thesis set-up, asperity bracket: 0.332/1.332 x A R/(6 D0^2) = 16.937 nN; over the chain
+// 1/(1/310 + 1/0.31) N/m = 0.309690 N/m -> 54.690 nm.
+constexpr double kThesisPulloff_m = 16.937047e-9 / 0.30969031;
+
+nlohmann::json json_of(const afm::test::CommandResult& r) {
+  EXPECT_EQ(r.exit_code, 0) << r.err;
+  return nlohmann::json::parse(r.out);
+}
+
+std::string cfg(const char* name) {
+  std::string out = "'";
+  out += (afm::test::source_dir() / "data/dem" / name).string();
+  out += "'";
+  return out;
+}
+
+}  // namespace
+
+TEST(DemCli, PulloffJsonAndCurve) {
+  const auto dir = afm::test::temp_dir("dem_cli");
+  const auto out = (dir / "dem.csv").string();
+  const auto j = json_of(run_afm("dem pulloff --speed 40 --json -o '" + out + "'"));
+  for (const char* k : {"pulloff_deflection_m", "pulloff_force_N", "snap_in_force_N", "steps", "wall_s", "ns_per_step"})
+    ASSERT_TRUE(j.contains(k)) << k;
+  EXPECT_NEAR(j["pulloff_deflection_m"].get<double>() / kThesisPulloff_m, 1.0, 0.01);
+  EXPECT_NEAR(j["pulloff_force_N"].get<double>() / (0.31 * j["pulloff_deflection_m"].get<double>()), 1.0, 1e-12);
+  EXPECT_NEAR(j["quasi_static_pulloff_deflection_m"].get<double>() / kThesisPulloff_m, 1.0, 0.002);
+  EXPECT_GT(j["steps"].get<double>(), 1e6);
+  EXPECT_GT(j["ns_per_step"].get<double>(), 0.0);
+  const auto inspect = run_afm("inspect --json '" + out + "'");
+  ASSERT_EQ(inspect.exit_code, 0) << inspect.err;
+  const auto ij = nlohmann::json::parse(inspect.out);
+  EXPECT_NEAR(ij["files"][0]["curves"][0]["spring_constant_N_per_m"].get<double>(), 0.31, 1e-12);
+}
+
+TEST(DemCli, ConfigPiezoStiffnessAndConvergence) {
+  const auto j = json_of(run_afm("dem pulloff --config " + cfg("thesis_pc_air.toml") +
+                                 " --speed 40um/s --piezo-stiffness 3.1 --json"));
+  // 1 + k/K = 1.1 times the ideal-spring deflection 54.635 nm.
+  EXPECT_NEAR(j["pulloff_deflection_m"].get<double>() / (1.1 * 16.937047e-9 / 0.31), 1.0, 0.01);
+  const auto c = json_of(run_afm("dem convergence --speed 80 --stiffness 0.31,310 --json"));
+  ASSERT_EQ(c["rows"].size(), 2u);
+  EXPECT_NEAR(c["rows"][0]["ratio_to_ideal_spring"].get<double>(), 2.0, 0.02);
+  EXPECT_NEAR(c["rows"][1]["ratio_to_ideal_spring"].get<double>(), 1.001, 0.005);
+  const auto text = run_afm("dem convergence --speed 80 --stiffness 310");
+  EXPECT_EQ(text.exit_code, 0) << text.err;
+  EXPECT_NE(text.out.find("ratio to ideal"), std::string::npos);
+}
+
+TEST(DemCli, SimulateThenDemFromCurve) {
+  const auto dir = afm::test::temp_dir("dem_cli_sim");
+  const auto f = (dir / "sim.csv").string();
+  const auto s = json_of(run_afm("simulate -o '" + f + "' --json --asperity --hamaker 0.111 --environment air"));
+  EXPECT_NEAR(s["pulloff_deflection_m"].get<double>() / (16.937047e-9 / 0.31), 1.0, 0.002);
+  EXPECT_EQ(s["effects"][0], "asperity");
+  EXPECT_LT(s["wall_ms"].get<double>(), 1000.0);
+  ASSERT_TRUE(std::filesystem::exists(f));
+  // The DEM scenario from that curve's metadata (k, R, A, D0, speed, z range).
+  const auto d = json_of(run_afm("dem pulloff --from-curve '" + f + "' --model ideal_spring --speed 40 --json"));
+  EXPECT_NEAR(d["pulloff_deflection_m"].get<double>() / s["pulloff_deflection_m"].get<double>(), 1.0, 0.01);
+}
+
+TEST(DemCli, ErrorsAndExport) {
+  const auto dir = afm::test::temp_dir("dem_cli_err");
+  EXPECT_EQ(run_afm("simulate -o '" + (dir / "x.csv").string() + "' --double-layer").exit_code, 1);
+  EXPECT_EQ(run_afm("simulate -o '" + (dir / "x.csv").string() + "' --tip-radius -5").exit_code, 1);
+  afm::test::write_file(dir / "bad.toml", "speed = [1, 2]\n");
+  const auto bad = run_afm("dem pulloff --config '" + (dir / "bad.toml").string() + "'");
+  EXPECT_EQ(bad.exit_code, 2);
+  EXPECT_NE(bad.err.find("speed"), std::string::npos) << bad.err;
+  const auto lmp = (dir / "in.lmp").string();
+  const auto ex = run_afm("dem export-lammps --config " + cfg("smooth_dmt_lammps.toml") + " -o '" + lmp + "'");
+  ASSERT_EQ(ex.exit_code, 0) << ex.err;
+  std::ifstream in(lmp);
+  const std::string text((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+  EXPECT_NE(text.find("pair_style granular"), std::string::npos);
+  EXPECT_NE(text.find("fix wall tip wall/gran granular dmt"), std::string::npos);
+}
