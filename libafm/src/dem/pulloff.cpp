@@ -223,15 +223,24 @@ PulloffRun run_pulloff(const PulloffScenario& s) {
   };
   const auto t0 = std::chrono::steady_clock::now();
   sample(app);
+  // Countdown instead of i % every: an integer division per step is a measurable cost.
+  std::size_t countdown = every;
   for (std::size_t i = 1; i <= n_app; ++i) {
     sys.step();
-    if (i % every == 0 || i == n_app) sample(app);
+    if (--countdown == 0 || i == n_app) {
+      sample(app);
+      countdown = every;
+    }
   }
   sys.particles()[i_piezo].velocity_m_per_s = {0, 0, v};
   sample(ret);
+  countdown = every;
   for (std::size_t i = 1; i <= n_ret; ++i) {
     sys.step();
-    if (i % every == 0 || i == n_ret) sample(ret);
+    if (--countdown == 0 || i == n_ret) {
+      sample(ret);
+      countdown = every;
+    }
   }
   const auto t1 = std::chrono::steady_clock::now();
   app.duration_s = double(n_app) * dt;

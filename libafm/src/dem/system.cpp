@@ -464,21 +464,6 @@ struct System::Impl {
     ++rebuilds;
   }
 
-  void maybe_build() {
-    if (need_build) {
-      build();
-      return;
-    }
-    const double lim2 = 0.25 * skin * skin;
-    for (std::size_t i = 0; i < particles.size(); ++i) {
-      const Vec3 d = particles[i].position_m - x_at_build[i];
-      if (dot(d, d) > lim2) {
-        build();
-        return;
-      }
-    }
-  }
-
   // Normal contact force (repulsion positive) of an overlapping contact.
   static double contact_normal(const Contact& c, double R_red, double overlap, double overlap_rate) {
     const Resolved& m = *c.model;
@@ -598,6 +583,8 @@ struct System::Impl {
     const double dt = settings.time_step_s;
     const double h = 0.5 * dt;
     const std::size_t n = particles.size();
+    // Kick-drift, tracking the largest displacement since the last list build.
+    double max_d2 = 0;
     for (std::size_t i = 0; i < n; ++i) {
       Particle& p = particles[i];
       if (!p.kinematic) {
@@ -605,8 +592,10 @@ struct System::Impl {
         p.angular_velocity_rad_per_s += (h * inv_I[i]) * p.torque_N_m;
       }
       p.position_m += dt * p.velocity_m_per_s;
+      const Vec3 d = p.position_m - x_at_build[i];
+      max_d2 = std::max(max_d2, dot(d, d));
     }
-    maybe_build();
+    if (need_build || max_d2 > 0.25 * skin * skin) build();
     compute_forces();
     for (std::size_t i = 0; i < n; ++i) {
       Particle& p = particles[i];
