@@ -51,7 +51,8 @@ void BM_ThesisPulloffDem(benchmark::State& state) {
   afm::dem::PulloffRun r;
   for (auto _ : state) {
     r = afm::dem::run_pulloff(s);
-    benchmark::DoNotOptimize(r.pulloff_deflection_m);
+    const double po = r.pulloff_deflection_m;
+    benchmark::DoNotOptimize(po);
   }
   state.counters["steps"] = double(r.steps);
   state.counters["wall_s"] = r.wall_s;
@@ -85,7 +86,8 @@ void BM_QuasiStatic2000(benchmark::State& state) {
     total_ns += std::chrono::duration<double, std::nano>(std::chrono::steady_clock::now() - t0).count();
     ++curves;
     evals = r.force_evaluations;
-    benchmark::DoNotOptimize(r.pulloff_deflection_m);
+    const double po = r.pulloff_deflection_m;
+    benchmark::DoNotOptimize(po);
   }
   const double ns_per_curve = total_ns / double(curves);
   state.counters["force_evals"] = double(evals);

@@ -73,7 +73,11 @@ T mfix_vdw_sphere_sphere_force(const T& hamaker_J, const T& R_eq_m, const T& D_m
     const T gamma = surface_energy(hamaker_J, inner_cutoff_m);
     return -2.0 * kPi * gamma * R_eq_m * asperity_bracket(asperity_radius_m, R_eq_m, inner_cutoff_m);
   }
-  return -hamaker_J * R_eq_m / (12.0 * D_m * D_m) * asperity_bracket(asperity_radius_m, R_eq_m, D_m);
+  // Same as -A R_eq/(12 D^2) * asperity_bracket(a, R_eq, D), written with one division:
+  // [a/(a+R)]/D^2 + 1/(D+a)^2 = (c (D+a)^2 + D^2) / (D^2 (D+a)^2), c = a/(a+R).
+  const T c = asperity_radius_m / (asperity_radius_m + R_eq_m);
+  const T Da = D_m + asperity_radius_m;
+  return -hamaker_J * R_eq_m / 12.0 * (c * Da * Da + D_m * D_m) / (D_m * D_m * Da * Da);
 }
 
 /// MFiX van der Waals cohesion between a sphere of radius R and a plane wall (same
@@ -92,7 +96,10 @@ T mfix_vdw_sphere_wall_force(const T& hamaker_J, const T& R_m, const T& D_m,
     const T gamma = surface_energy(hamaker_J, inner_cutoff_m);
     return -4.0 * kPi * gamma * R_m * asperity_bracket(asperity_radius_m, R_m, inner_cutoff_m);
   }
-  return -hamaker_J * R_m / (6.0 * D_m * D_m) * asperity_bracket(asperity_radius_m, R_m, D_m);
+  // Same as -A R/(6 D^2) * asperity_bracket(a, R, D) with one division (see above).
+  const T c = asperity_radius_m / (asperity_radius_m + R_m);
+  const T Da = D_m + asperity_radius_m;
+  return -hamaker_J * R_m / 6.0 * (c * Da * Da + D_m * D_m) / (D_m * D_m * Da * Da);
 }
 
 /// The plain "contact radius fraction" alternative to the asperity bracket, side by side:
