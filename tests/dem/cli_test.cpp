@@ -10,6 +10,10 @@
 
 using afm::test::run_afm;
 
+// The CLI tests check the plumbing (options, JSON, files, exit codes) and run the DEM at
+// 200 um/s (the library tests check the physics at 40-60 um/s); at this speed the chain's
+// dashpots add about 1 % to the pull-off deflection, hence the 2 % tolerances.
+
 namespace {
 
 // Thesis set-up, asperity bracket: 0.332/1.332 x A R/(6 D0^2) = 16.937 nN; over the chain
@@ -33,13 +37,14 @@ std::string cfg(const char* name) {
 TEST(DemCli, PulloffJsonAndCurve) {
   const auto dir = afm::test::temp_dir("dem_cli");
   const auto out = (dir / "dem.csv").string();
-  const auto j = json_of(run_afm("dem pulloff --speed 40 --json -o '" + out + "'"));
+  const auto j = json_of(run_afm("dem pulloff --speed 200 --json -o '" + out + "'"));
   for (const char* k : {"pulloff_deflection_m", "pulloff_force_N", "snap_in_force_N", "steps", "wall_s", "ns_per_step"})
     ASSERT_TRUE(j.contains(k)) << k;
-  EXPECT_NEAR(j["pulloff_deflection_m"].get<double>() / kThesisPulloff_m, 1.0, 0.01);
+  EXPECT_NEAR(j["pulloff_deflection_m"].get<double>() / kThesisPulloff_m, 1.0, 0.02);
   EXPECT_NEAR(j["pulloff_force_N"].get<double>() / (0.31 * j["pulloff_deflection_m"].get<double>()), 1.0, 1e-12);
   EXPECT_NEAR(j["quasi_static_pulloff_deflection_m"].get<double>() / kThesisPulloff_m, 1.0, 0.002);
-  EXPECT_GT(j["steps"].get<double>(), 1e6);
+  // Steps: approach 30 nm + retract (30 + 1.3 x 54.69 + 5) nm at v dt = 5e-13 m per step.
+  EXPECT_NEAR(j["steps"].get<double>(), (30e-9 + 30e-9 + 1.3 * kThesisPulloff_m + 5e-9) / 5e-13, 2.0);
   EXPECT_GT(j["ns_per_step"].get<double>(), 0.0);
   const auto inspect = run_afm("inspect --json '" + out + "'");
   ASSERT_EQ(inspect.exit_code, 0) << inspect.err;
@@ -49,14 +54,14 @@ TEST(DemCli, PulloffJsonAndCurve) {
 
 TEST(DemCli, ConfigPiezoStiffnessAndConvergence) {
   const auto j = json_of(run_afm("dem pulloff --config " + cfg("thesis_pc_air.toml") +
-                                 " --speed 40um/s --piezo-stiffness 3.1 --json"));
+                                 " --speed 200um/s --piezo-stiffness 3.1 --json"));
   // 1 + k/K = 1.1 times the ideal-spring deflection 54.635 nm.
-  EXPECT_NEAR(j["pulloff_deflection_m"].get<double>() / (1.1 * 16.937047e-9 / 0.31), 1.0, 0.01);
-  const auto c = json_of(run_afm("dem convergence --speed 80 --stiffness 0.31,310 --json"));
+  EXPECT_NEAR(j["pulloff_deflection_m"].get<double>() / (1.1 * 16.937047e-9 / 0.31), 1.0, 0.02);
+  const auto c = json_of(run_afm("dem convergence --speed 200 --stiffness 0.31,310 --json"));
   ASSERT_EQ(c["rows"].size(), 2u);
-  EXPECT_NEAR(c["rows"][0]["ratio_to_ideal_spring"].get<double>(), 2.0, 0.02);
-  EXPECT_NEAR(c["rows"][1]["ratio_to_ideal_spring"].get<double>(), 1.001, 0.005);
-  const auto text = run_afm("dem convergence --speed 80 --stiffness 310");
+  EXPECT_NEAR(c["rows"][0]["ratio_to_ideal_spring"].get<double>(), 2.0, 0.04);
+  EXPECT_NEAR(c["rows"][1]["ratio_to_ideal_spring"].get<double>(), 1.001, 0.02);
+  const auto text = run_afm("dem convergence --speed 400 --stiffness 310");
   EXPECT_EQ(text.exit_code, 0) << text.err;
   EXPECT_NE(text.out.find("ratio to ideal"), std::string::npos);
 }
@@ -70,8 +75,8 @@ TEST(DemCli, SimulateThenDemFromCurve) {
   EXPECT_LT(s["wall_ms"].get<double>(), 1000.0);
   ASSERT_TRUE(std::filesystem::exists(f));
   // The DEM scenario from that curve's metadata (k, R, A, D0, speed, z range).
-  const auto d = json_of(run_afm("dem pulloff --from-curve '" + f + "' --model ideal_spring --speed 40 --json"));
-  EXPECT_NEAR(d["pulloff_deflection_m"].get<double>() / s["pulloff_deflection_m"].get<double>(), 1.0, 0.01);
+  const auto d = json_of(run_afm("dem pulloff --from-curve '" + f + "' --model ideal_spring --speed 200 --json"));
+  EXPECT_NEAR(d["pulloff_deflection_m"].get<double>() / s["pulloff_deflection_m"].get<double>(), 1.0, 0.02);
 }
 
 TEST(DemCli, ErrorsAndExport) {

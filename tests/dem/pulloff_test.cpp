@@ -1,10 +1,11 @@
 // The AFM pull-off scenario (afm/dem.hpp): thesis set-up, DEM vs quasi-static, the
 // convergence study, the smooth DMT value, the curve and its metadata.
 //
-// Speed: quasi-static physics does not depend on the piezo speed as long as the piezo
-// moves much less than the pull-off deflection per oscillation period of the tip (here
-// v/omega < 0.4 nm against 55-110 nm), so the DEM runs here use 20-40 um/s instead of the
-// thesis' 1 um/s (20-40x fewer steps; the bench runs the full thesis case).
+// Speed: the runs here use 40-60 um/s instead of the thesis' 1 um/s (40-60x fewer steps;
+// the bench runs the full thesis case). The model is quasi-static there except for the
+// viscous force of the chain's dashpots, which stretch at about v/2: it adds eta v/2 to the
+// tension and makes the pull-off deflection 0.1 % (20 um/s), 0.35 % (40 um/s), 0.5 %
+// (60 um/s) larger than the quasi-static value -- inside the 1 % tolerances.
 #include <cmath>
 #include <fstream>
 #include <map>
@@ -65,38 +66,47 @@ TEST(DemPulloff, DefaultsAreTheThesisSetup) {
   EXPECT_DOUBLE_EQ(f.time_step_s, s.time_step_s);
 }
 
-TEST(DemPulloff, DemAgreesWithQuasiStaticOnThesisSetup) {
-  for (double K : {310.0, 0.31}) {  // converged, and the thesis' softest model particles
+// The thesis set-up (piezo/tip stiffness at the converged 310 N/m), run once and shared.
+const PulloffRun& thesis_run() {
+  static const PulloffRun r = [] {
     PulloffScenario s;
-    s.speed_m_per_s = 20e-6;
-    s.piezo_tip_stiffness_N_per_m = K;
-    const PulloffRun r = run_pulloff(s);
-    const double qs = pulloff_qs(s);
-    EXPECT_NEAR(r.pulloff_deflection_m / qs, 1.0, 0.01) << "K = " << K;
-    // Both equal the asperity-bracket pull-off over the chain stiffness:
-    // 0.249 x 67.95 nN / k_chain (54.69 nm at K = 310 N/m, 109.3 nm at 0.31 N/m).
-    EXPECT_NEAR(qs * s.chain_stiffness() / s.predicted_pulloff_force(), 1.0, 0.002);
-    EXPECT_NEAR(s.predicted_pulloff_force(), 0.332 / 1.332 * 6.79522e-8, 1e-11);
-    EXPECT_TRUE(r.warnings.empty());
-  }
+    s.speed_m_per_s = 40e-6;
+    return run_pulloff(s);
+  }();
+  return r;
+}
+
+TEST(DemPulloff, DemAgreesWithQuasiStaticOnThesisSetup) {
+  PulloffScenario s;
+  s.speed_m_per_s = 40e-6;
+  const PulloffRun& r = thesis_run();
+  const double qs = pulloff_qs(s);
+  EXPECT_NEAR(r.pulloff_deflection_m / qs, 1.0, 0.01);
+  // Both equal the asperity-bracket pull-off over the chain stiffness:
+  // 0.249 x 67.95 nN / k_chain = 54.69 nm (k_chain = 1/(1/310 + 1/0.31) N/m).
+  EXPECT_NEAR(qs * s.chain_stiffness() / s.predicted_pulloff_force(), 1.0, 0.002);
+  EXPECT_NEAR(s.predicted_pulloff_force(), 0.332 / 1.332 * 6.79522e-8, 1e-11);
+  EXPECT_TRUE(r.warnings.empty());
 }
 
 TEST(DemPulloff, ConvergesToIdealSpringWithStifferModelParticles) {
   // Thesis Fig. 5.6. The chain piezo -> spring -> tip has 1/k_chain = 1/K + 1/k, so the
-  // spring deformation at pull-off is F (1/K + 1/k): ratio to the ideal spring 1 + k/K
-  // = 2, 1.1, 1.01, 1.001 for K = 0.31, 3.1, 31, 310 N/m.
+  // spring deformation at pull-off is F (1/K + 1/k): ratio to the ideal spring F/k is
+  // 1 + k/K = 2, 1.1, 1.01, 1.001 for K = 0.31, 3.1, 31, 310 N/m; each DEM run is also
+  // compared with the quasi-static curve of the same chain.
   PulloffScenario ideal;
   ideal.model = CantileverModel::ideal_spring;
-  ideal.speed_m_per_s = 40e-6;
-  const double ref = run_pulloff(ideal).pulloff_deflection_m;
-  EXPECT_NEAR(ref * ideal.cantilever_stiffness_N_per_m / ideal.predicted_pulloff_force(), 1.0, 0.005);
+  const double ref = ideal.predicted_pulloff_force() / ideal.cantilever_stiffness_N_per_m;  // 54.635 nm
+  EXPECT_NEAR(ref, 54.635e-9, 0.001e-9);
   double previous = 1e9;
   for (double K : {0.31, 3.1, 31.0, 310.0}) {
     PulloffScenario s;
-    s.speed_m_per_s = 40e-6;
+    s.speed_m_per_s = 60e-6;
     s.piezo_tip_stiffness_N_per_m = K;
-    const double ratio = run_pulloff(s).pulloff_deflection_m / ref;
+    const double d = K == 310.0 ? thesis_run().pulloff_deflection_m : run_pulloff(s).pulloff_deflection_m;
+    const double ratio = d / ref;
     EXPECT_NEAR(ratio / (1 + 0.31 / K), 1.0, 0.01) << "K = " << K;
+    EXPECT_NEAR(d / pulloff_qs(s), 1.0, 0.01) << "K = " << K;
     EXPECT_LT(ratio, previous);
     previous = ratio;
   }
@@ -107,6 +117,7 @@ TEST(DemPulloff, SmoothSphereWallIsDmt) {
   PulloffScenario s;
   s.model = CantileverModel::ideal_spring;
   s.asperity_fraction = 0;
+  s.cantilever_stiffness_N_per_m = 3.1;  // pull-off deflection 21.9 nm: a short retract
   s.speed_m_per_s = 40e-6;
   const PulloffRun r = run_pulloff(s);
   const double F = s.hamaker_tip_sample_J * 10e-6 / (6 * 0.165e-9 * 0.165e-9);  // 67.952 nN
@@ -118,7 +129,7 @@ TEST(DemPulloff, SmoothSphereWallIsDmt) {
 TEST(DemPulloff, CurveConventionsAndMetadata) {
   PulloffScenario s;
   s.speed_m_per_s = 40e-6;
-  const PulloffRun r = run_pulloff(s);
+  const PulloffRun& r = thesis_run();
   ASSERT_EQ(r.curve.segments.size(), 2u);
   const Segment& a = r.curve.segments[0];
   const Segment& b = r.curve.segments[1];

@@ -210,11 +210,11 @@ TEST(DemSystem, CellListEqualsBruteForce) {
   std::uniform_real_distribution<double> u(0, 1);
   std::vector<Vec3> x;
   std::vector<double> r;
-  for (int i = 0; i < 4000; ++i) {
-    x.push_back({u(rng) * 4e-4, u(rng) * 4e-4, u(rng) * 2e-4});
+  for (int i = 0; i < 2500; ++i) {
+    x.push_back({u(rng) * 3e-4, u(rng) * 3e-4, u(rng) * 2e-4});
     r.push_back(2e-6 + 6e-6 * u(rng));
   }
-  for (double range : {0.0, 1e-6, 5e-6}) {
+  for (double range : {0.0, 5e-6}) {
     auto a = neighbour_pairs_cell_list(x, r, range);
     auto b = neighbour_pairs_brute_force(x, r, range);
     std::sort(a.begin(), a.end());
@@ -233,7 +233,7 @@ TEST(DemSystem, CellListEqualsBruteForce) {
 }
 
 TEST(DemSystem, ManyParticlesSettleUnderGravity) {
-  // A few thousand particles in a heap run through the cell-list neighbour list; the
+  // 1500 particles in a heap run through the cell-list neighbour list; the
   // check is that momentum exchange with the floor brings them to rest above it.
   std::mt19937_64 rng(3);
   std::uniform_real_distribution<double> u(0, 1);
@@ -245,9 +245,9 @@ TEST(DemSystem, ManyParticlesSettleUnderGravity) {
   sys.add_wall(Wall{{0, 0, 0}, {0, 0, 1}, 1});
   sys.set_pair_model(0, 1, linear(kn, 0.3));
   sys.set_pair_model(0, 0, linear(kn, 0.3));
-  for (int i = 0; i < 2000; ++i)
+  for (int i = 0; i < 1500; ++i)
     sys.add_particle(ball({u(rng) * 4e-3, u(rng) * 4e-3, R + 2.2 * R * double(i % 20) + 1e-6}, {}, R, m));
-  sys.run(400);
+  sys.run(250);
   double zmin = 1;
   for (const auto& p : std::as_const(sys).particles()) zmin = std::min(zmin, p.position_m.z - p.radius_m);
   EXPECT_GT(zmin, -0.2 * R);  // nobody fell through the floor

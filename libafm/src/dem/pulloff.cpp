@@ -107,9 +107,15 @@ void PulloffScenario::validate() const {
   if (!(start_gap_m >= 0)) bad("start_gap_m", start_gap_m, ">= 0");
   if (!(press_travel_m >= 0)) bad("press_travel_m", press_travel_m, ">= 0");
   if (!(retract_beyond_m >= 0)) bad("retract_beyond_m", retract_beyond_m, ">= 0");
-  if (start_gap_m >= outer_cutoff_m && hamaker_tip_sample_J > 0) {
-    // fine: the tip starts outside the cohesion range
-  }
+  if (speed_m_per_s * time_step_s > output_spacing_m)
+    throw InvalidArgument(fmt::format(
+        "PulloffScenario::speed_m_per_s = {} and time_step_s = {}: the piezo moves {:.4g} m per step, more than "
+        "output_spacing_m = {}. Violated constraint: speed x time_step <= output_spacing",
+        speed_m_per_s, time_step_s, speed_m_per_s * time_step_s, output_spacing_m));
+  if (start_gap_m + press_travel_m < 10.0 * output_spacing_m)
+    throw InvalidArgument(fmt::format("PulloffScenario::start_gap_m + press_travel_m = {} m. Violated constraint: at "
+                                      "least 10 x output_spacing_m = {} m",
+                                      start_gap_m + press_travel_m, 10.0 * output_spacing_m));
   const double steps = (2.0 * (start_gap_m + press_travel_m) + retract_beyond(*this)) / (speed_m_per_s * time_step_s);
   if (steps > 2e10)
     throw InvalidArgument(fmt::format("PulloffScenario: {:.3g} steps (travel / (speed x time_step)); at most 2e10", steps));
