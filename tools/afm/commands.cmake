@@ -4,4 +4,6 @@ list(APPEND AFM_TOOL_SOURCES
   afm/plot_cmd.cpp
   afm/report_cmd.cpp
   afm/pulloff_cmd.cpp
+  afm/dem_cmd.cpp
+  afm/simulate_cmd.cpp
 )
