@@ -1,4 +1,13 @@
 list(APPEND AFM_TOOL_SOURCES
   afm/inspect_cmd.cpp
   afm/convert_cmd.cpp
+  afm/hamaker_cmd.cpp
+  afm/tabor_cmd.cpp
+  afm/asperity_cmd.cpp
+  afm/tip_radius_cmd.cpp
+  afm/table_cmd.cpp
+  afm/reproduce_cmd.cpp
 )
+# afm reproduce thesis finds data/thesis/ of the source tree when run from elsewhere.
+set_source_files_properties(afm/reproduce_cmd.cpp PROPERTIES
+  COMPILE_DEFINITIONS "AFM_SOURCE_DATA_DIR=\"${PROJECT_SOURCE_DIR}/data\"")

@@ -9,5 +9,11 @@ namespace afm::cli {
 
 void setup_inspect(CLI::App& app);
 void setup_convert(CLI::App& app);
+void setup_hamaker(CLI::App& app);
+void setup_tabor(CLI::App& app);
+void setup_asperity(CLI::App& app);
+void setup_tip_radius(CLI::App& app);
+void setup_table(CLI::App& app);
+void setup_reproduce(CLI::App& app);
 
 }  // namespace afm::cli

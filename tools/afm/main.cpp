@@ -16,6 +16,12 @@ int main(int argc, char** argv) {
 
   setup_inspect(app);
   setup_convert(app);
+  setup_hamaker(app);
+  setup_tabor(app);
+  setup_asperity(app);
+  setup_tip_radius(app);
+  setup_table(app);
+  setup_reproduce(app);
 
   try {
     app.parse(argc, argv);

@@ -1,0 +1,263 @@
+// Contact mechanics of the adhesive sphere-plane contact: DMT, JKR and Maugis-Dugdale
+// pull-off, the Tabor and Maugis parameters, the regime (DMT / MD / JKR), and the inversion
+// of a pull-off force for the Hamaker constant. Every kernel is one stateless template,
+// usable with double and with ceres::Jet (automatic differentiation); SI units throughout.
+// The work of adhesion, surface energy and effective modulus come from afm/forces.hpp.
+#pragma once
+
+#include <cmath>
+#include <limits>
+#include <string>
+#include <string_view>
+#include <type_traits>
+
+#include "afm/error.hpp"
+#include "afm/forces.hpp"
+
+namespace afm::contact {
+
+using forces::kPi;
+
+/// Contact model used to relate pull-off force to the work of adhesion.
+enum class Model { dmt, jkr, maugis_dugdale };
+/// How the Tabor parameter is formed: with gamma = A/(24 pi D0^2) = W/2 (the thesis'
+/// Table 3.3) or with the work of adhesion W (Tabor 1977; Johnson & Greenwood 1997).
+enum class TaborConvention { thesis, work_of_adhesion };
+/// Contact regime.
+enum class Regime { dmt, maugis_dugdale, jkr };
+
+std::string_view to_string(Model m);            ///< "dmt", "jkr", "md"
+std::string_view to_string(TaborConvention c);  ///< "thesis", "work-of-adhesion"
+std::string_view to_string(Regime r);           ///< "DMT", "MD", "JKR"
+/// Parses "dmt", "jkr", "md" (also "maugis-dugdale"); InvalidArgument otherwise.
+Model parse_model(std::string_view text);
+/// Parses "thesis", "work-of-adhesion" (also "textbook", "W"); InvalidArgument otherwise.
+TaborConvention parse_tabor_convention(std::string_view text);
+
+namespace detail {
+/// The value part of a double or of a ceres::Jet (member `a`), without including Ceres.
+template <class T>
+double scalar(const T& x) {
+  if constexpr (std::is_arithmetic_v<T>) {
+    return static_cast<double>(x);
+  } else {
+    return x.a;
+  }
+}
+}  // namespace detail
+
+/// Pull-off coefficients c in F = c pi R W (thesis eq. 3.2).
+inline constexpr double kDmtCoefficient = 2.0;  ///< Derjaguin, Muller & Toporov 1975
+inline constexpr double kJkrCoefficient = 1.5;  ///< Johnson, Kendall & Roberts 1971
+/// lambda = 1.1570 mu, mu the Tabor parameter formed with the work of adhesion
+/// (Johnson & Greenwood 1997, J. Colloid Interface Sci. 192, 326, eq. 2.6 and below).
+inline constexpr double kMaugisPerTabor = 1.157;
+
+/// Pull-off force F = c pi R W (thesis eq. 3.2).
+template <class T>
+T pulloff_force(const T& coefficient, const T& radius_m, const T& work_of_adhesion_J_per_m2) {
+  return coefficient * kPi * radius_m * work_of_adhesion_J_per_m2;
+}
+
+/// DMT pull-off F = 2 pi R W (Derjaguin, Muller & Toporov 1975; thesis eq. 3.2).
+template <class T>
+T dmt_pulloff_force(const T& radius_m, const T& work_of_adhesion_J_per_m2) {
+  return T(kDmtCoefficient) * kPi * radius_m * work_of_adhesion_J_per_m2;
+}
+
+/// JKR pull-off F = (3/2) pi R W (Johnson, Kendall & Roberts 1971; thesis eq. 3.2).
+template <class T>
+T jkr_pulloff_force(const T& radius_m, const T& work_of_adhesion_J_per_m2) {
+  return T(kJkrCoefficient) * kPi * radius_m * work_of_adhesion_J_per_m2;
+}
+
+/// Hamaker constant from a pull-off force, A12 = 12 D0^2 F / (c R): eq. 3.2 with
+/// W12 = A12/(12 pi D0^2) (eq. 3.3); with F = k delta this is thesis eq. 3.5.
+template <class T>
+T hamaker_from_pulloff_force(const T& force_N, const T& radius_m, const T& cutoff_m,
+                             const T& coefficient) {
+  return 12.0 * cutoff_m * cutoff_m * force_N / (coefficient * radius_m);
+}
+
+/// Tabor parameter mu = [R g^2 / (E*^2 D0^3)]^(1/3) (Tabor 1977, J. Colloid Interface
+/// Sci. 58, 2). g = gamma = A/(24 pi D0^2) in the thesis convention (Table 3.3; the
+/// printed eq. 3.4 drops the square on E*, a typo: only E*^2 is dimensionless), g = W =
+/// A/(12 pi D0^2) in the work-of-adhesion (textbook) convention.
+template <class T>
+T tabor_parameter(const T& hamaker_J, const T& radius_m, const T& effective_modulus_Pa,
+                  const T& cutoff_m, TaborConvention convention) {
+  using std::cbrt;
+  const T g = convention == TaborConvention::thesis ? forces::surface_energy(hamaker_J, cutoff_m)
+                                                    : forces::work_of_adhesion(hamaker_J, cutoff_m);
+  return cbrt(radius_m * g * g /
+              (effective_modulus_Pa * effective_modulus_Pa * cutoff_m * cutoff_m * cutoff_m));
+}
+
+/// Maugis parameter lambda = 1.157 mu(W) (Johnson & Greenwood 1997), always formed with
+/// the work of adhesion whatever convention the Tabor parameter is printed in.
+template <class T>
+T maugis_parameter(const T& hamaker_J, const T& radius_m, const T& effective_modulus_Pa,
+                   const T& cutoff_m) {
+  return kMaugisPerTabor * tabor_parameter(hamaker_J, radius_m, effective_modulus_Pa, cutoff_m,
+                                           TaborConvention::work_of_adhesion);
+}
+
+/// Regime by the thesis rule on the Tabor parameter: mu < 1 DMT, mu > 5 JKR, else MD.
+inline Regime regime_thesis_rule(double tabor) {
+  if (tabor < 1.0) return Regime::dmt;
+  if (tabor > 5.0) return Regime::jkr;
+  return Regime::maugis_dugdale;
+}
+
+/// Regime by the Johnson-Greenwood adhesion map (1997, Fig. 1) on the Maugis parameter:
+/// lambda < 0.1 DMT, lambda > 5 JKR, Maugis-Dugdale between.
+inline Regime regime_johnson_greenwood(double maugis_lambda) {
+  if (maugis_lambda < 0.1) return Regime::dmt;
+  if (maugis_lambda > 5.0) return Regime::jkr;
+  return Regime::maugis_dugdale;
+}
+
+/// Dimensionless load P_bar = P/(pi W R) of the Maugis-Dugdale contact at m = c/a (ratio
+/// of the cohesive-zone radius to the contact radius), with the contact radius A_bar from
+/// the first MD equation (Maugis 1992, J. Colloid Interface Sci. 150, 243, eqs. 6.15 and
+/// 6.17; Johnson & Greenwood 1997 eqs. 2.11, 2.12):
+///   (lambda A^2/2)[s + (m^2-2) atan s] + (4 lambda^2 A/3)[s atan s - m + 1] = 1,
+///   P_bar = A^3 - lambda A^2 [s + m^2 atan s],  s = sqrt(m^2 - 1).
+/// `m_minus_1` = m - 1 > 0 (passed separately so that m -> 1 keeps its precision).
+template <class T>
+T md_dimensionless_load(double m_minus_1, const T& lambda) {
+  using std::sqrt;
+  const double m = 1.0 + m_minus_1;
+  const double s = std::sqrt(m_minus_1 * (m + 1.0));
+  const double at = std::atan(s);
+  // s atan s - (m - 1): both terms ~ 2(m-1) as m -> 1; the series keeps the digits.
+  double q;
+  if (s < 1e-3) {
+    q = s * s - s * s * s * s / 3.0 - m_minus_1;
+  } else {
+    q = s * at - m_minus_1;
+  }
+  const T qa = 0.5 * lambda * (s + (m * m - 2.0) * at);
+  const T qb = (4.0 / 3.0) * lambda * lambda * q;
+  // Positive root of qa A^2 + qb A - 1 = 0, in the form without cancellation.
+  const T a_bar = 2.0 / (qb + sqrt(qb * qb + 4.0 * qa));
+  return a_bar * a_bar * a_bar - lambda * a_bar * a_bar * (s + m * m * at);
+}
+
+/// The m - 1 at which the MD load is least (the pull-off under load control), found by a
+/// scan of log(m - 1) and a golden-section refinement. lambda > 0.
+inline double md_pulloff_m_minus_1(double lambda) {
+  if (!(lambda > 0.0) || !std::isfinite(lambda)) {
+    throw InvalidArgument("Maugis-Dugdale: lambda = " + std::to_string(lambda) +
+                          ". Violated constraint: 0 < lambda < infinity");
+  }
+  auto f = [lambda](double t) { return md_dimensionless_load(std::exp(t), lambda); };
+  constexpr double t_lo = -18.0, t_hi = 40.0, step = 0.25;
+  double best_t = t_lo, best = f(t_lo);
+  for (double t = t_lo + step; t <= t_hi; t += step) {
+    const double v = f(t);
+    if (v < best) {
+      best = v;
+      best_t = t;
+    }
+  }
+  double a = best_t - step, b = best_t + step;
+  const double g = 0.5 * (std::sqrt(5.0) - 1.0);
+  double x1 = b - g * (b - a), x2 = a + g * (b - a);
+  double f1 = f(x1), f2 = f(x2);
+  while (b - a > 1e-10) {
+    if (f1 < f2) {
+      b = x2;
+      x2 = x1;
+      f2 = f1;
+      x1 = b - g * (b - a);
+      f1 = f(x1);
+    } else {
+      a = x1;
+      x1 = x2;
+      f1 = f2;
+      x2 = a + g * (b - a);
+      f2 = f(x2);
+    }
+  }
+  return std::exp(0.5 * (a + b));
+}
+
+/// Exact Maugis-Dugdale pull-off coefficient c(lambda) = -min P_bar, F = c pi R W, from
+/// 2 (DMT, lambda -> 0) to 1.5 (JKR, lambda -> infinity). The minimising m is found in
+/// double; the value is then evaluated in T at that m, which by the envelope theorem
+/// (dP/dm = 0 there) carries the exact first derivative in lambda for ceres::Jet.
+template <class T>
+T md_pulloff_coefficient(const T& lambda) {
+  const double mm1 = md_pulloff_m_minus_1(detail::scalar(lambda));
+  return -md_dimensionless_load(mm1, lambda);
+}
+
+/// The same coefficient from a table built once from the exact solver (cubic Hermite in
+/// log lambda on 1e-4..1e3, relative error below 1e-8; the exact solver outside). Fast
+/// enough for Monte Carlo and fixed-point loops. Thread-safe. `dc_dlambda` receives the
+/// derivative when not null.
+double md_pulloff_coefficient_tabulated(double lambda, double* dc_dlambda = nullptr);
+
+/// The tabulated coefficient for double or ceres::Jet (first order through the derivative).
+template <class T>
+T md_pulloff_coefficient_fast(const T& lambda) {
+  const double l0 = detail::scalar(lambda);
+  double d = 0.0;
+  const double c = md_pulloff_coefficient_tabulated(l0, &d);
+  if constexpr (std::is_arithmetic_v<T>) {
+    return c;
+  } else {
+    return T(c) + d * (lambda - T(l0));
+  }
+}
+
+/// Carpick-Ogletree-Salmeron approximation of c(lambda) (Carpick, Ogletree & Salmeron
+/// 1999, J. Colloid Interface Sci. 211, 395; the form of methods.md section 2):
+/// c = 7/4 - (1/4)(4.04 lambda^1.4 - 1)/(4.04 lambda^1.4 + 1). Within 1.7 % of the exact
+/// value.
+template <class T>
+T cos_pulloff_coefficient(const T& lambda) {
+  using std::pow;
+  const T p = 4.04 * pow(lambda, 1.4);
+  return 1.75 - 0.25 * (p - 1.0) / (p + 1.0);
+}
+
+/// Pull-off coefficient of a model: 2 (DMT), 1.5 (JKR) or c(lambda) (MD, tabulated).
+template <class T>
+T pulloff_coefficient(Model model, const T& maugis_lambda) {
+  switch (model) {
+    case Model::dmt: return T(kDmtCoefficient);
+    case Model::jkr: return T(kJkrCoefficient);
+    case Model::maugis_dugdale: return md_pulloff_coefficient_fast(maugis_lambda);
+  }
+  return T(kDmtCoefficient);
+}
+
+/// Hamaker constant from a pull-off force with the Maugis-Dugdale coefficient. Since
+/// lambda depends on A (through W), A = 12 D0^2 F / (c(lambda(A)) R) is a fixed point,
+/// solved by iteration from the DMT value (a contraction: |dA_next/dA| = (2/3) lambda
+/// |c'|/c < 0.2). The iteration runs in T, so a ceres::Jet carries the derivatives of the
+/// converged value. `iterations` receives the count when not null.
+template <class T>
+T hamaker_maugis_dugdale(const T& force_N, const T& radius_m, const T& cutoff_m,
+                         const T& effective_modulus_Pa, int* iterations = nullptr) {
+  using std::abs;
+  T a = hamaker_from_pulloff_force(force_N, radius_m, cutoff_m, T(kDmtCoefficient));
+  int extra = 0;
+  for (int it = 1; it <= 200; ++it) {
+    const T lambda = maugis_parameter(a, radius_m, effective_modulus_Pa, cutoff_m);
+    const T next = hamaker_from_pulloff_force(force_N, radius_m, cutoff_m,
+                                              md_pulloff_coefficient_fast(lambda));
+    const double change = std::abs(detail::scalar(next) - detail::scalar(a));
+    a = next;
+    // A few more steps after the value converged let the derivatives converge too.
+    if (change <= 1e-14 * std::abs(detail::scalar(a)) && ++extra >= 4) {
+      if (iterations) *iterations = it;
+      return a;
+    }
+  }
+  throw InvalidArgument("Maugis-Dugdale Hamaker inversion did not converge in 200 iterations");
+}
+
+}  // namespace afm::contact

@@ -1,0 +1,129 @@
+// The Hamaker constant from a measured pull-off (thesis section 3, eq. 3.5) with its
+// uncertainty: GUM first-order propagation with sensitivities by automatic differentiation
+// (ceres::Jet, inside libafm), an uncertainty budget, and a JCGM 101 Monte Carlo. Also the
+// combining relation for the water medium (eq. 3.9) and the pull-off summary that the
+// `afm pulloff` JSON carries.
+#pragma once
+
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "afm/contact.hpp"
+#include "afm/uncertainty.hpp"
+
+namespace afm::contact {
+
+/// How the model is chosen: fixed, or `automatic` by the Tabor parameter.
+enum class ModelChoice { dmt, jkr, maugis_dugdale, automatic };
+ModelChoice parse_model_choice(std::string_view text);  ///< dmt|jkr|md|auto
+/// Which rule `automatic` applies: the thesis' Tabor rule (mu_T thesis convention < 1 DMT,
+/// > 5 JKR) or the Johnson-Greenwood map on lambda.
+enum class RegimeRule { thesis, johnson_greenwood };
+RegimeRule parse_regime_rule(std::string_view text);  ///< thesis|map
+std::string_view to_string(RegimeRule r);
+
+/// Elastic constants of the two bodies (probe 1, sample 2), for the Tabor parameter.
+struct ElasticPair {
+  double E1_Pa = 0.0;
+  double nu1 = 0.0;
+  double E2_Pa = 0.0;
+  double nu2 = 0.0;
+  /// E > 0 finite, -1 < nu < 0.5; InvalidArgument naming the field otherwise.
+  void validate() const;
+  double effective_modulus_Pa() const;  ///< forces::effective_modulus
+};
+
+/// What was measured. Either the pull-off deflection with the spring constant (F = k
+/// delta, thesis eq. 3.1) or the force directly. Uncertainties as `stated`.
+struct HamakerRequest {
+  std::optional<double> deflection_m;
+  double deflection_u_m = 0.0;
+  std::optional<double> spring_constant_N_per_m;
+  double spring_constant_u_N_per_m = 0.0;
+  std::optional<double> force_N;  ///< instead of deflection and spring constant
+  double force_u_N = 0.0;
+  double radius_m = 0.0;
+  double radius_u_m = 0.0;
+  double cutoff_m = forces::kDefaultCutoff_m;
+  double cutoff_u_rel = 0.10;  ///< u(D0)/D0, stated like the others (thesis: 10 %)
+  uncertainty::Stated stated = uncertainty::Stated::expanded95;
+  /// Correlations between inputs named "D0", "deflection", "k", "R" (or "F").
+  std::vector<uncertainty::Correlation> correlations;
+  ModelChoice model = ModelChoice::dmt;
+  RegimeRule rule = RegimeRule::thesis;
+  std::optional<ElasticPair> elastic;  ///< needed by md and auto; gives tabor/regime
+  /// Effective Hamaker constant of the probe across the medium for the combining
+  /// relation A131 = A132^2 / A_ref (eq. 3.9), e.g. 4.85e-20 J for Si3N4 in water.
+  std::optional<double> medium_reference_J;
+  double medium_reference_u_J = 0.0;  ///< stated like the others
+  bool monte_carlo = true;
+  uncertainty::MonteCarloOptions mc;
+  /// InvalidArgument naming the field and the rule on a bad value.
+  void validate() const;
+};
+
+/// One propagated quantity.
+struct PropagatedValue {
+  double value = 0.0;
+  uncertainty::GumResult gum;
+  std::optional<uncertainty::MonteCarloResult> mc;
+};
+
+struct HamakerResult {
+  Model model = Model::dmt;
+  std::string model_reason;       ///< why this model (fixed by the user, or the auto rule)
+  double pulloff_force_N = 0.0;
+  double coefficient = 2.0;       ///< c in F = c pi R W
+  PropagatedValue hamaker;        ///< A12 (or the effective A132 in a medium)
+  std::optional<PropagatedValue> combined;  ///< A131 from eq. 3.9, with medium_reference_J
+  std::optional<double> tabor;               ///< thesis convention, at the result's A
+  std::optional<double> tabor_work_of_adhesion;
+  std::optional<double> maugis_lambda;
+  std::optional<Regime> regime_thesis;
+  std::optional<Regime> regime_map;
+  std::vector<uncertainty::Input> inputs;  ///< standard uncertainties, SI
+  uncertainty::Stated stated = uncertainty::Stated::expanded95;
+  std::vector<std::string> warnings;       ///< e.g. an uncertainty larger than its value
+};
+
+/// A = 12 D0^2 F / (c R) (eq. 3.5) with the chosen model; GUM (sensitivities by ceres::Jet)
+/// and, unless disabled, Monte Carlo.
+HamakerResult estimate_hamaker(const HamakerRequest& request);
+
+/// Sensitivities dA/dx (x as in `estimate_hamaker`'s inputs) by automatic differentiation;
+/// exposed for tests. Returns A.
+double hamaker_value_and_gradient(Model model, bool from_force, std::span<const double> x,
+                                  std::span<double> gradient, double effective_modulus_Pa);
+
+/// Combining relation (Israelachvili; thesis eq. 3.9): A132 = sqrt(A_ref A131), so
+/// A131 = A132^2 / A_ref, with its GUM uncertainty (standard uncertainties in, out).
+PropagatedValue combining_relation(double a132_J, double a132_u_J, double reference_J,
+                                   double reference_u_J = 0.0);
+
+/// One group of the `afm pulloff --json` result (issue 4 contract: groups[] with key, n,
+/// mean_deflection_m, ci95_deflection_m), with the calibration found alongside.
+struct PulloffGroup {
+  std::string key;
+  std::size_t n = 0;
+  double mean_deflection_m = 0.0;
+  double ci95_deflection_m = 0.0;
+  std::optional<double> mean_force_N;
+  std::optional<double> ci95_force_N;
+  std::optional<double> spring_constant_N_per_m;  ///< from the group or its curves' metadata
+  std::optional<double> tip_radius_m;
+  std::string environment;  ///< from the group, when present
+  /// populations[] of the group (multi-modal pull-off), each n, mean, 95 % half-width.
+  struct Population {
+    std::size_t n = 0;
+    double mean_deflection_m = 0.0;
+    double ci95_deflection_m = 0.0;
+  };
+  std::vector<Population> populations;
+};
+
+/// Reads the groups of a pull-off result JSON. Throws ParseError (file, entry) when the
+/// file is not such a result or a group lacks a required key.
+std::vector<PulloffGroup> read_pulloff_result(const std::string& path);
+
+}  // namespace afm::contact

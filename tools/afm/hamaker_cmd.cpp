@@ -1,0 +1,286 @@
+// afm hamaker: the Hamaker constant from a pull-off (thesis eq. 3.5) with GUM uncertainty
+// (autodiff sensitivities, budget) and a Monte Carlo interval; from summary numbers or
+// from an `afm pulloff --json` result.
+#include <iostream>
+#include <memory>
+
+#include <fmt/format.h>
+
+#include "afm/error.hpp"
+#include "afm/hamaker.hpp"
+#include "afm/units.hpp"
+#include "cli_common.hpp"
+#include "commands.hpp"
+#include "contact_cli.hpp"
+
+namespace afm::cli {
+
+namespace {
+
+namespace cc = contact_cli;
+
+struct HamakerOptions {
+  std::string deflection, deflection_u, k, k_u, force, force_u, radius, radius_u;
+  std::string d0 = "0.165nm";
+  std::string d0_u_rel = "0.10";
+  std::string model = "dmt";
+  std::string rule = "thesis";
+  std::string stated = "95";
+  std::string E1, nu1, E2, nu2;
+  std::vector<std::string> correlations;
+  std::string medium_reference, medium_reference_u;
+  std::string from_pulloff;
+  std::string material, group, environment;
+  std::size_t draws = 200000;
+  std::uint64_t seed = 20120501;
+  bool no_mc = false;
+  bool json = false;
+};
+
+contact::HamakerRequest base_request(const HamakerOptions& o) {
+  contact::HamakerRequest q;
+  q.cutoff_m = cc::positive_quantity(o.d0, units::dim::length, "--d0");
+  q.cutoff_u_rel = cc::plain(o.d0_u_rel, "--d0-u-rel");
+  if (o.stated == "95" || o.stated == "expanded95" || o.stated == "95%") {
+    q.stated = uncertainty::Stated::expanded95;
+  } else if (o.stated == "standard") {
+    q.stated = uncertainty::Stated::standard;
+  } else {
+    throw InvalidArgument("--uncertainty: expected 95 or standard, found '" + o.stated + "'");
+  }
+  q.model = contact::parse_model_choice(o.model);
+  q.rule = contact::parse_regime_rule(o.rule);
+  const bool any_elastic = !o.E1.empty() || !o.nu1.empty() || !o.E2.empty() || !o.nu2.empty();
+  if (any_elastic) {
+    if (o.E1.empty() || o.nu1.empty() || o.E2.empty() || o.nu2.empty())
+      throw InvalidArgument("--E1, --nu1, --E2, --nu2: give all four elastic constants");
+    contact::ElasticPair e;
+    e.E1_Pa = units::parse_quantity(o.E1, units::dim::pressure, "--E1");
+    e.nu1 = cc::plain(o.nu1, "--nu1");
+    e.E2_Pa = units::parse_quantity(o.E2, units::dim::pressure, "--E2");
+    e.nu2 = cc::plain(o.nu2, "--nu2");
+    q.elastic = e;
+  }
+  for (const auto& c : o.correlations) {
+    // "a,b,r"
+    const auto p1 = c.find(','), p2 = c.rfind(',');
+    if (p1 == std::string::npos || p2 == p1)
+      throw InvalidArgument("--correlation: expected NAME,NAME,r (e.g. k,deflection,-0.3), found '" + c + "'");
+    q.correlations.push_back({c.substr(0, p1), c.substr(p1 + 1, p2 - p1 - 1),
+                              units::parse_number(c.substr(p2 + 1), "--correlation r")});
+  }
+  if (!o.medium_reference.empty()) {
+    q.medium_reference_J = cc::positive_quantity(o.medium_reference, units::dim::energy, "--medium-reference");
+    if (!o.medium_reference_u.empty())
+      q.medium_reference_u_J = units::parse_quantity(o.medium_reference_u, units::dim::energy, "--medium-reference-u");
+  }
+  q.monte_carlo = !o.no_mc;
+  q.mc.draws = o.draws;
+  q.mc.seed = o.seed;
+  return q;
+}
+
+std::optional<double> uq(const std::string& t, const units::Dimension& d, const char* f) {
+  return cc::quantity(t, d, f);
+}
+
+nlohmann::json result_json(const contact::HamakerResult& r, const contact::HamakerRequest& q) {
+  nlohmann::json j;
+  j["model"] = std::string(contact::to_string(r.model));
+  j["model_reason"] = r.model_reason;
+  j["hamaker_J"] = r.hamaker.value;
+  j["u95_J"] = r.hamaker.gum.expanded_uncertainty;
+  j["u_standard_J"] = r.hamaker.gum.standard_uncertainty;
+  j["coverage"] = 0.95;
+  j["coverage_factor"] = r.hamaker.gum.coverage_factor;
+  j["inputs_stated_as"] = std::string(uncertainty::to_string(r.stated));
+  j["budget"] = cc::budget_json(r.hamaker.gum);
+  j["monte_carlo"] = r.hamaker.mc ? cc::monte_carlo_json(*r.hamaker.mc, "_J") : nlohmann::json(nullptr);
+  j["tabor"] = opt(r.tabor);
+  j["tabor_convention"] = "thesis";
+  j["tabor_work_of_adhesion"] = opt(r.tabor_work_of_adhesion);
+  j["maugis_lambda"] = opt(r.maugis_lambda);
+  const auto& regime = q.rule == contact::RegimeRule::thesis ? r.regime_thesis : r.regime_map;
+  j["regime"] = regime ? nlohmann::json(std::string(contact::to_string(*regime))) : nlohmann::json(nullptr);
+  j["regime_rule"] = std::string(contact::to_string(q.rule));
+  j["regime_johnson_greenwood"] =
+      r.regime_map ? nlohmann::json(std::string(contact::to_string(*r.regime_map))) : nlohmann::json(nullptr);
+  j["pulloff_force_N"] = r.pulloff_force_N;
+  j["coefficient"] = r.coefficient;
+  nlohmann::json in = nlohmann::json::array();
+  for (const auto& x : r.inputs)
+    in.push_back({{"name", x.name}, {"value", x.value}, {"u_standard", x.standard_uncertainty}, {"unit", x.unit}});
+  j["inputs"] = in;
+  if (r.combined) {
+    nlohmann::json c;
+    c["relation"] = "A131 = A132^2 / A_ref (thesis eq. 3.9)";
+    c["reference_J"] = *q.medium_reference_J;
+    c["hamaker_J"] = r.combined->value;
+    c["u95_J"] = r.combined->gum.expanded_uncertainty;
+    c["budget"] = cc::budget_json(r.combined->gum);
+    c["monte_carlo"] = r.combined->mc ? cc::monte_carlo_json(*r.combined->mc, "_J") : nlohmann::json(nullptr);
+    j["A131"] = c;
+  }
+  j["warnings"] = r.warnings;
+  return j;
+}
+
+void print_text(const contact::HamakerResult& r, const contact::HamakerRequest& q, const std::string& title) {
+  constexpr double u = units::hamaker_unit_J;
+  if (!title.empty()) fmt::print("{}\n", title);
+  fmt::print("  model: {} ({})\n", contact::to_string(r.model), r.model_reason);
+  fmt::print("  pull-off force: {:.4g} nN, coefficient c = {:.4f}\n", r.pulloff_force_N / 1e-9, r.coefficient);
+  fmt::print("  Hamaker constant: {:.2f} +- {:.2f} x 1e-20 J (95 %, k = {:.2f}; inputs stated as {})\n",
+             r.hamaker.value / u, r.hamaker.gum.expanded_uncertainty / u, r.hamaker.gum.coverage_factor,
+             uncertainty::to_string(r.stated));
+  fmt::print("  budget (share of variance):");
+  for (const auto& b : r.hamaker.gum.budget) fmt::print(" {} {:.1f} %", b.input, 100.0 * b.share);
+  fmt::print("\n");
+  if (r.hamaker.mc) {
+    const auto& m = *r.hamaker.mc;
+    fmt::print("  Monte Carlo ({} draws, seed {}): mean {:.2f}, 95 % interval [{:.2f}, {:.2f}] x 1e-20 J{}{}\n",
+               m.draws, m.seed, m.mean / u, m.low / u, m.high / u, m.asymmetric ? ", asymmetric" : "",
+               m.gum_validated ? ", GUM validated" : ", GUM interval not validated (JCGM 101 8)");
+  }
+  if (r.tabor) {
+    fmt::print("  Tabor parameter {:.3f} (thesis convention; {:.3f} with W), Maugis lambda {:.3f}: {} by the "
+               "thesis rule, {} on the Johnson-Greenwood map\n",
+               *r.tabor, *r.tabor_work_of_adhesion, *r.maugis_lambda, contact::to_string(*r.regime_thesis),
+               contact::to_string(*r.regime_map));
+  }
+  if (r.combined) {
+    fmt::print("  A131 = A132^2 / {:.3g}e-20 J (eq. 3.9): {:.2f} +- {:.2f} x 1e-20 J", *q.medium_reference_J / u,
+               r.combined->value / u, r.combined->gum.expanded_uncertainty / u);
+    if (r.combined->mc)
+      fmt::print(", Monte Carlo [{:.2f}, {:.2f}]", r.combined->mc->low / u, r.combined->mc->high / u);
+    fmt::print("\n");
+  }
+}
+
+void warn(const contact::HamakerResult& r) {
+  for (const auto& w : r.warnings) std::cerr << "afm: warning: " << w << "\n";
+}
+
+int run_from_pulloff(const HamakerOptions& o) {
+  const auto groups = contact::read_pulloff_result(o.from_pulloff);
+  const auto k_flag = uq(o.k, units::dim::stiffness, "--k");
+  const auto r_flag = uq(o.radius, units::dim::length, "--radius");
+  nlohmann::json results = nlohmann::json::array();
+  std::vector<FileError> errors;
+  std::size_t ok = 0;
+  for (const auto& g : groups) {
+    try {
+      contact::HamakerRequest q = base_request(o);
+      q.deflection_m = g.mean_deflection_m;
+      q.deflection_u_m = g.ci95_deflection_m;  // 95 % interval of the mean (thesis convention)
+      q.stated = uncertainty::Stated::expanded95;
+      q.spring_constant_N_per_m = k_flag ? k_flag : g.spring_constant_N_per_m;
+      if (!q.spring_constant_N_per_m) throw MissingMetadata("spring constant", "--k", o.from_pulloff);
+      q.spring_constant_u_N_per_m = o.k_u.empty() ? 0.0 : units::parse_quantity(o.k_u, units::dim::stiffness, "--k-u");
+      const auto radius = r_flag ? r_flag : g.tip_radius_m;
+      if (!radius) throw MissingMetadata("tip radius", "--radius", o.from_pulloff);
+      q.radius_m = *radius;
+      q.radius_u_m = o.radius_u.empty() ? 0.0 : units::parse_quantity(o.radius_u, units::dim::length, "--radius-u");
+      const auto r = contact::estimate_hamaker(q);
+      warn(r);
+      nlohmann::json j = result_json(r, q);
+      j["key"] = g.key;
+      j["material"] = g.key;
+      j["group"] = "";
+      j["environment"] = g.environment.empty() ? o.environment : g.environment;
+      j["n"] = g.n;
+      results.push_back(j);
+      if (!o.json) print_text(r, q, fmt::format("group {} (n = {})", g.key, g.n));
+      ++ok;
+    } catch (const Error& e) {
+      errors.push_back({o.from_pulloff + " group " + g.key, e.what()});
+    }
+  }
+  if (o.json) {
+    nlohmann::json out;
+    out["results"] = results;
+    out["errors"] = errors_json(errors);
+    std::cout << out.dump(2) << "\n";
+  }
+  report_errors(errors);
+  return batch_exit_code(ok, errors);
+}
+
+int run_hamaker(const HamakerOptions& o) {
+  if (!o.from_pulloff.empty()) return run_from_pulloff(o);
+  contact::HamakerRequest q = base_request(o);
+  if (!o.force.empty()) {
+    if (!o.deflection.empty() || !o.k.empty())
+      throw InvalidArgument("--force: give either --force or --deflection with --k, not both");
+    q.force_N = units::parse_quantity(o.force, units::dim::force, "--force");
+    if (!o.force_u.empty()) q.force_u_N = units::parse_quantity(o.force_u, units::dim::force, "--force-u");
+  } else {
+    if (o.deflection.empty()) throw InvalidArgument("--deflection (or --force, or --from-pulloff) is required");
+    if (o.k.empty()) throw InvalidArgument("--k is required with --deflection");
+    q.deflection_m = units::parse_quantity(o.deflection, units::dim::length, "--deflection");
+    if (!o.deflection_u.empty())
+      q.deflection_u_m = units::parse_quantity(o.deflection_u, units::dim::length, "--deflection-u");
+    q.spring_constant_N_per_m = units::parse_quantity(o.k, units::dim::stiffness, "--k");
+    if (!o.k_u.empty()) q.spring_constant_u_N_per_m = units::parse_quantity(o.k_u, units::dim::stiffness, "--k-u");
+  }
+  if (o.radius.empty()) throw InvalidArgument("--radius is required");
+  q.radius_m = units::parse_quantity(o.radius, units::dim::length, "--radius");
+  if (!o.radius_u.empty()) q.radius_u_m = units::parse_quantity(o.radius_u, units::dim::length, "--radius-u");
+  const auto r = contact::estimate_hamaker(q);
+  warn(r);
+  if (o.json) {
+    nlohmann::json j = result_json(r, q);
+    j["material"] = o.material;
+    j["group"] = o.group;
+    j["environment"] = o.environment;
+    std::cout << j.dump(2) << "\n";
+  } else {
+    print_text(r, q, "");
+  }
+  return kOk;
+}
+
+}  // namespace
+
+void setup_hamaker(CLI::App& app) {
+  auto o = std::make_shared<HamakerOptions>();
+  auto* sub = app.add_subcommand(
+      "hamaker", "Hamaker constant from a pull-off, A = 12 D0^2 F/(c R), with GUM and Monte Carlo 95 %");
+  sub->add_option("--deflection", o->deflection, "Pull-off deflection with unit, e.g. 104.54nm");
+  sub->add_option("--deflection-u", o->deflection_u, "Its uncertainty (see --uncertainty), e.g. 1.40nm");
+  sub->add_option("--k", o->k, "Spring constant, e.g. 0.485N/m");
+  sub->add_option("--k-u", o->k_u, "Its uncertainty, e.g. 0.006N/m");
+  sub->add_option("--force", o->force, "Pull-off force instead of deflection and k, e.g. 50.7nN");
+  sub->add_option("--force-u", o->force_u, "Its uncertainty, e.g. 0.68nN");
+  sub->add_option("--radius", o->radius, "Tip (or equivalent asperity) radius, e.g. 76.98nm");
+  sub->add_option("--radius-u", o->radius_u, "Its uncertainty, e.g. 10.39nm");
+  sub->add_option("--d0", o->d0, "Cut-off distance D0 (default 0.165nm, Israelachvili)");
+  sub->add_option("--d0-u-rel", o->d0_u_rel, "Relative uncertainty of D0 (default 0.10, as the thesis)");
+  sub->add_option("--model", o->model, "dmt (default), jkr, md (Maugis-Dugdale) or auto (by the Tabor parameter)");
+  sub->add_option("--rule", o->rule, "Rule for --model auto: thesis (mu_T <1 DMT, >5 JKR; default) or map "
+                                     "(Johnson-Greenwood lambda)");
+  sub->add_option("--uncertainty", o->stated,
+                  "How the uncertainties are stated: 95 (95 % half-widths, the thesis; default) or standard");
+  sub->add_option("--E1", o->E1, "Young's modulus of the probe, e.g. 280GPa (md, auto, Tabor)");
+  sub->add_option("--nu1", o->nu1, "Poisson ratio of the probe");
+  sub->add_option("--E2", o->E2, "Young's modulus of the sample");
+  sub->add_option("--nu2", o->nu2, "Poisson ratio of the sample");
+  sub->add_option("--correlation", o->correlations,
+                  "Correlation between two inputs (D0, deflection, k, R or F): NAME,NAME,r; repeatable");
+  sub->add_option("--medium-reference", o->medium_reference,
+                  "In a medium: A(probe, medium), e.g. 4.85e-20J (Si3N4 in water); adds A131 = A132^2/A_ref (eq. 3.9)");
+  sub->add_option("--medium-reference-u", o->medium_reference_u, "Its uncertainty (default 0)");
+  sub->add_option("--from-pulloff", o->from_pulloff,
+                  "An `afm pulloff --json` result: one Hamaker constant per group (k, R from flags or the file)");
+  sub->add_option("--material", o->material, "Label carried into the JSON (for `afm table`)");
+  sub->add_option("--group", o->group, "Label carried into the JSON (e.g. A, B)");
+  sub->add_option("--environment", o->environment, "Label carried into the JSON (e.g. air, water)");
+  sub->add_option("--mc-draws", o->draws, "Monte Carlo draws (default 200000)");
+  sub->add_option("--seed", o->seed, "Monte Carlo seed (default 20120501)");
+  sub->add_flag("--no-mc", o->no_mc, "Skip the Monte Carlo propagation");
+  sub->add_flag("--json", o->json, "JSON output (SI units)");
+  sub->footer(kExitCodesHelp);
+  set_action(sub, [o] { return run_hamaker(*o); });
+}
+
+}  // namespace afm::cli
