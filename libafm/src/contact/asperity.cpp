@@ -124,6 +124,14 @@ ParabolaFit fit_parabola(std::span<const double> x, std::span<const double> y) {
   Eigen::ColPivHouseholderQR<Eigen::MatrixXd> qr(m);
   if (qr.rank() < 3) throw InvalidArgument("parabola fit: fewer than 3 distinct x values");
   const Eigen::Vector3d p = qr.solve(rhs);
+  {
+    // Curvature indistinguishable from rounding: a straight profile has no radius.
+    const auto [ylo, yhi] = std::minmax_element(y.begin(), y.end());
+    const double ref = std::max({std::abs(p(1)), *yhi - *ylo, std::abs(p(2))});
+    if (!(std::abs(p(0)) > 1e-10 * ref)) {
+      throw InvalidArgument("parabola fit: the profile is straight (no curvature, a = 0)");
+    }
+  }
   ParabolaFit f;
   // Back from u = (x - mean)/scale to x.
   f.a = p(0) / (scale * scale);

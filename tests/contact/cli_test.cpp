@@ -1,0 +1,251 @@
+// End-to-end: afm hamaker, tabor, asperity, tip-radius, table, reproduce thesis; JSON
+// contracts, printed values, exit codes, and clear errors on bad input.
+#include <gtest/gtest.h>
+
+#include <cmath>
+
+#include <fmt/format.h>
+#include <nlohmann/json.hpp>
+
+#include "test_support.hpp"
+
+using afm::test::run_afm;
+
+namespace {
+const std::string kMica =
+    "hamaker --deflection 104.54nm --deflection-u 1.40nm --k 0.485N/m --k-u 0.006N/m --radius 76.98nm "
+    "--radius-u 10.39nm";
+
+nlohmann::json json_of(const afm::test::CommandResult& r) {
+  try {
+    return nlohmann::json::parse(r.out);
+  } catch (const std::exception& e) {
+    ADD_FAILURE() << "not JSON: " << e.what() << "\n" << r.out << r.err;
+    return {};
+  }
+}
+}  // namespace
+
+TEST(CliHamaker, MicaJsonContract) {
+  const auto r = run_afm(kMica + " --d0 0.165nm --d0-u-rel 0.10 --model dmt --json");
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  const auto j = json_of(r);
+  EXPECT_EQ(j["model"], "dmt");
+  EXPECT_NEAR(j["hamaker_J"].get<double>() / 1e-20, 10.76, 0.005);
+  EXPECT_NEAR(j["u95_J"].get<double>() / 1e-20, 2.60, 0.005);
+  EXPECT_EQ(j["coverage"].get<double>(), 0.95);
+  EXPECT_EQ(j["inputs_stated_as"], "95% half-width");
+  ASSERT_EQ(j["budget"].size(), 4u);
+  EXPECT_EQ(j["budget"][0]["input"], "D0");
+  EXPECT_NEAR(j["budget"][0]["share"].get<double>(), 0.683, 0.001);
+  EXPECT_NEAR(j["monte_carlo"]["low95_J"].get<double>() / 1e-20, 8.41, 0.05);
+  EXPECT_NEAR(j["monte_carlo"]["high95_J"].get<double>() / 1e-20, 13.67, 0.06);
+  EXPECT_GT(j["monte_carlo"]["mean_J"].get<double>(), j["hamaker_J"].get<double>());
+  EXPECT_TRUE(j.contains("tabor"));
+  EXPECT_TRUE(j.contains("regime"));
+  EXPECT_TRUE(j["tabor"].is_null());  // no elastic constants given
+}
+
+TEST(CliHamaker, ForceJkrAutoAndText) {
+  auto r = run_afm("hamaker --force 50.7nN --force-u 0.68nN --radius 76.98nm --radius-u 10.39nm --model jkr --json");
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  auto j = json_of(r);
+  EXPECT_NEAR(j["hamaker_J"].get<double>() / 1e-20, 12 * 0.165 * 0.165 * 50.7 / (1.5 * 76.98) * 100, 1e-6);
+  r = run_afm(kMica + " --model auto --E1 280GPa --nu1 0.2 --E2 70.7GPa --nu2 0.25 --json --no-mc");
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  j = json_of(r);
+  EXPECT_EQ(j["model"], "dmt");
+  EXPECT_EQ(j["regime"], "DMT");
+  EXPECT_NEAR(j["tabor"].get<double>(), 0.236, 0.001);
+  EXPECT_NE(j["model_reason"].get<std::string>().find("Tabor"), std::string::npos);
+  EXPECT_TRUE(j["monte_carlo"].is_null());
+  r = run_afm(kMica + " --model md --E1 280GPa --nu1 0.2 --E2 70.7GPa --nu2 0.25 --no-mc");
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  EXPECT_NE(r.out.find("Hamaker constant: 12.46 +- 2.93"), std::string::npos) << r.out;
+  r = run_afm(kMica + " --no-mc");
+  EXPECT_NE(r.out.find("10.76 +- 2.60 x 1e-20 J"), std::string::npos) << r.out;
+}
+
+TEST(CliHamaker, WaterCombiningRelation) {
+  // PC(A) water (Table 3.5): A132 = 2.89 +- 1.25, A131 = 1.72 +- 1.49 (Table 3.7).
+  const auto r = run_afm(
+      "hamaker --deflection 28.9nm --deflection-u 10.29nm --k 0.221N/m --k-u 0.003N/m --radius 36.12nm "
+      "--radius-u 5.17nm --medium-reference 4.85e-20J --json --mc-draws 100000");
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  const auto j = json_of(r);
+  EXPECT_NEAR(j["hamaker_J"].get<double>() / 1e-20, 2.89, 0.005);
+  EXPECT_NEAR(j["A131"]["hamaker_J"].get<double>() / 1e-20, 1.72, 0.005);
+  EXPECT_NEAR(j["A131"]["u95_J"].get<double>() / 1e-20, 1.49, 0.005);
+}
+
+TEST(CliHamaker, FromPulloffResult) {
+  // Hand-written `afm pulloff --json` result (issue 4 contract), k and R in the curves' metadata.
+  const auto dir = afm::test::temp_dir("pulloff");
+  afm::test::write_file(dir / "r.json", R"({
+    "curves": [{"file": "a.jpk", "index": 0, "ok": true, "flags": [], "pulloff_deflection_m": 1.05e-7,
+                "spring_constant_N_per_m": 0.485, "tip_radius_m": 7.698e-8},
+               {"file": "b.jpk", "index": 0, "ok": true, "flags": [], "pulloff_deflection_m": 1.04e-7,
+                "spring_constant_N_per_m": 0.485, "tip_radius_m": 7.698e-8}],
+    "groups": [{"key": "mica", "n": 75, "mean_deflection_m": 1.0454e-7, "std_deflection_m": 6e-9,
+                "ci95_deflection_m": 1.40e-9, "mean_force_N": 5.07e-8, "ci95_force_N": 6.8e-10,
+                "coverage": "t", "populations": []}],
+    "errors": []})");
+  auto r = run_afm("hamaker --from-pulloff '" + (dir / "r.json").string() + "' --k-u 0.006N/m --radius-u 10.39nm --json");
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  auto j = json_of(r);
+  ASSERT_EQ(j["results"].size(), 1u);
+  EXPECT_EQ(j["results"][0]["key"], "mica");
+  EXPECT_NEAR(j["results"][0]["hamaker_J"].get<double>() / 1e-20, 10.76, 0.005);
+  EXPECT_NEAR(j["results"][0]["u95_J"].get<double>() / 1e-20, 2.60, 0.005);
+  // The flag overrides the metadata.
+  r = run_afm("hamaker --from-pulloff '" + (dir / "r.json").string() + "' --radius 38.49nm --json --no-mc");
+  j = json_of(r);
+  EXPECT_NEAR(j["results"][0]["hamaker_J"].get<double>() / 1e-20, 2 * 10.75884, 0.01);
+  // No k anywhere: a clear error, exit 2.
+  afm::test::write_file(dir / "nok.json", R"({"groups": [{"key": "x", "n": 3, "mean_deflection_m": 1e-8,
+                                              "ci95_deflection_m": 1e-9}]})");
+  r = run_afm("hamaker --from-pulloff '" + (dir / "nok.json").string() + "' --radius 20nm");
+  EXPECT_EQ(r.exit_code, 2);
+  EXPECT_NE(r.err.find("spring constant"), std::string::npos) << r.err;
+  afm::test::write_file(dir / "bad.json", R"({"groups": [{"key": "x"}]})");
+  r = run_afm("hamaker --from-pulloff '" + (dir / "bad.json").string() + "' --k 0.1N/m --radius 20nm");
+  EXPECT_EQ(r.exit_code, 2);
+  EXPECT_NE(r.err.find("mean_deflection_m"), std::string::npos) << r.err;
+  std::filesystem::remove_all(dir);
+}
+
+TEST(CliHamaker, BadInputsGiveClearErrors) {
+  struct Case {
+    std::string args;
+    int code;
+    std::string message;
+  };
+  const std::vector<Case> cases{
+      {"hamaker --deflection 104nm --k 0.485N/m --radius -5nm --no-mc", 1, "radius_m"},
+      {"hamaker --deflection 104nm --k 0.485N/m --radius 0nm --no-mc", 1, "radius_m > 0"},
+      {"hamaker --deflection 104nm --k 0N/m --radius 20nm --no-mc", 1, "spring_constant_N_per_m > 0"},
+      {"hamaker --deflection -3nm --k 0.4N/m --radius 20nm --no-mc", 1, "deflection_m > 0"},
+      {"hamaker --deflection 104furlong --k 0.485N/m --radius 20nm", 1, "unknown unit"},
+      {"hamaker --deflection 104nm --k 0.485nm --radius 20nm", 1, "stiffness"},
+      {"hamaker --deflection 104nm --k 0.485N/m --radius 20nm --model auto", 1, "elastic constants"},
+      {"hamaker --deflection 104nm --k 0.485N/m --radius 20nm --model hertz", 1, "expected dmt, jkr or md"},
+      {"hamaker --k 0.485N/m --radius 20nm", 1, "--deflection"},
+      {"tabor --hamaker 12.8e-20J --radius 35nm --E1 70.7GPa --nu1 0.5 --E2 280GPa --nu2 0.2", 1, "nu1"},
+      {"tabor --hamaker 12.8e-20J --radius 35nm --E1 0GPa --nu1 0.25 --E2 280GPa --nu2 0.2", 1, "E1"},
+      {"tabor --hamaker 12.8e-20J --radius 35nm --E1 70.7GPa --nu1 0.25 --E2 -280GPa --nu2 0.2", 1, "E2"},
+      {"tabor --hamaker -1e-20J --radius 35nm --E1 70.7GPa --nu1 0.25 --E2 280GPa --nu2 0.2", 1, "--hamaker"},
+      {"tabor --hamaker 12.8e-20J --radius 35nm --E1 70.7GPa --nu1 0.25 --E2 280GPa --nu2 0.2 --convention x", 1,
+       "convention"},
+      {"asperity --radii 30nm,-2nm", 1, "radius > 0"},
+  };
+  for (const auto& c : cases) {
+    const auto r = run_afm(c.args);
+    EXPECT_EQ(r.exit_code, c.code) << c.args << "\n" << r.err;
+    EXPECT_NE(r.err.find(c.message), std::string::npos) << c.args << "\n" << r.err;
+  }
+  // Uncertainty larger than the value: a warning, still a result.
+  const auto r = run_afm("hamaker --deflection 10nm --deflection-u 12nm --k 0.4N/m --radius 20nm --json --no-mc");
+  EXPECT_EQ(r.exit_code, 0) << r.err;
+  EXPECT_NE(r.err.find("warning: pull-off deflection: the uncertainty"), std::string::npos) << r.err;
+  EXPECT_EQ(json_of(r)["warnings"].size(), 1u);
+}
+
+TEST(CliTabor, BothConventions) {
+  const std::string base = "tabor --hamaker 12.8e-20J --radius 35nm --E1 70.7GPa --nu1 0.25 --E2 280GPa --nu2 0.2";
+  auto r = run_afm(base + " --json");
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  auto j = json_of(r);
+  EXPECT_NEAR(j["tabor"].get<double>(), 0.20, 0.005);  // Table 3.3 mica
+  EXPECT_EQ(j["convention"], "thesis");
+  EXPECT_EQ(j["regime"], "DMT");
+  EXPECT_NEAR(j["maugis_lambda"].get<double>(), 1.157 * 0.323169, 1e-4);
+  r = run_afm(base + " --convention work-of-adhesion --json");
+  j = json_of(r);
+  EXPECT_NEAR(j["tabor"].get<double>(), 0.32, 0.005);
+  EXPECT_EQ(j["convention"], "work-of-adhesion");
+  EXPECT_EQ(j["regime_johnson_greenwood"], "MD");
+}
+
+TEST(CliAsperityAndTip, RadiiListAndProfiles) {
+  auto r = run_afm("asperity --radii 30nm,40nm --radii-u 3nm,4nm --json");
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  auto j = json_of(r);
+  EXPECT_NEAR(j["equivalent_radius_m"].get<double>(), 50e-9, 1e-18);
+  EXPECT_NEAR(j["equivalent_radius_u_m"].get<double>(), std::sqrt(13.48) * 1e-9, 1e-15);
+  const auto dir = afm::test::temp_dir("tipcli");
+  std::string text;
+  for (int i = -8; i <= 8; ++i) text += fmt::format("{} {}\n", i, 20.0 - i * i / 50.0);
+  afm::test::write_file(dir / "p.txt", text);
+  r = run_afm("tip-radius '" + (dir / "p.txt").string() + "' --json");
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  j = json_of(r);
+  EXPECT_NEAR(j["mean_radius_m"].get<double>(), 25e-9, 1e-15);
+  r = run_afm("tip-radius '" + (dir / "missing.txt").string() + "'");
+  EXPECT_EQ(r.exit_code, 2);
+  std::filesystem::remove_all(dir);
+}
+
+TEST(CliTable, HamakerMarkdownAndCsv) {
+  const auto dir = afm::test::temp_dir("table");
+  auto r1 = run_afm(kMica + " --no-mc --json --material mica --environment air");
+  ASSERT_EQ(r1.exit_code, 0);
+  afm::test::write_file(dir / "mica.json", r1.out);
+  auto r2 = run_afm(
+      "hamaker --deflection 3.57nm --deflection-u 0.395nm --k 0.693N/m --k-u 0.008N/m --radius 20.60nm "
+      "--radius-u 3.86nm --no-mc --json --material silica --environment water");
+  afm::test::write_file(dir / "silica.json", r2.out);
+  auto r = run_afm("table hamaker --input '" + (dir / "mica.json").string() + "' '" + (dir / "silica.json").string() +
+                   "' --format markdown");
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  EXPECT_NE(r.out.find("| mica | 10.76 ± 2.60 | - |"), std::string::npos) << r.out;
+  EXPECT_NE(r.out.find("| silica | - | 1.96 ± 0.58 |"), std::string::npos) << r.out;
+  r = run_afm("table hamaker --input '" + (dir / "mica.json").string() + "' --format csv");
+  EXPECT_NE(r.out.find("mica,10.76,2.60"), std::string::npos) << r.out;
+  r = run_afm("table hamaker --input '" + (dir / "mica.json").string() + "' --format latex");
+  EXPECT_NE(r.out.find("$10.76 \\pm 2.60$"), std::string::npos) << r.out;
+  afm::test::write_file(dir / "p.json", R"({"groups": [{"key": "PC", "n": 60, "mean_deflection_m": 7.7e-8,
+      "ci95_deflection_m": 1e-8, "mean_force_N": 3.7e-8, "ci95_force_N": 5e-9,
+      "populations": [{"n": 30, "mean_deflection_m": 3.693e-8, "ci95_deflection_m": 1.38e-9},
+                      {"n": 30, "mean_deflection_m": 1.1633e-7, "ci95_deflection_m": 6.06e-9}]}]})");
+  r = run_afm("table pulloff --input '" + (dir / "p.json").string() + "@air' --format json");
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  const auto j = json_of(r);
+  ASSERT_EQ(j["rows"].size(), 3u);
+  EXPECT_EQ(j["rows"][1]["row"], "PC(A)");
+  EXPECT_NEAR(j["rows"][1]["cells"]["air delta (nm)"]["mean"].get<double>(), 116.33, 1e-9);
+  r = run_afm("table hamaker --input '" + (dir / "nope.json").string() + "'");
+  EXPECT_EQ(r.exit_code, 2);
+  r = run_afm("table friction --input x.json");
+  EXPECT_EQ(r.exit_code, 1);
+  std::filesystem::remove_all(dir);
+}
+
+TEST(CliReproduce, ThesisExitsZeroAndNamesTheInconsistencies) {
+  const auto data = (afm::test::source_dir() / "data" / "thesis").string();
+  auto r = run_afm("reproduce thesis --data '" + data + "' --json --mc-draws 100000");
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  const auto j = json_of(r);
+  EXPECT_TRUE(j["ok"].get<bool>());
+  EXPECT_EQ(j["summary"]["mismatches"], 0);
+  EXPECT_EQ(j["summary"]["named_inconsistencies"], 5);
+  EXPECT_EQ(j["summary"]["cells"], 68);
+  r = run_afm("reproduce thesis --data '" + data + "' --no-mc");
+  ASSERT_EQ(r.exit_code, 0);
+  EXPECT_NE(r.out.find("mica air A12           dmt              10.76 ± 2.60     10.76 ± 2.60  equal"),
+            std::string::npos) << r.out;
+  EXPECT_NE(r.out.find("named inconsistency"), std::string::npos);
+  // A tampered published table: exit 2.
+  const auto dir = afm::test::temp_dir("repro");
+  for (const auto& e : std::filesystem::directory_iterator(data))
+    std::filesystem::copy_file(e.path(), dir / e.path().filename());
+  afm::test::write_file(dir / "table_3_3_reference_materials.csv",
+                        "material,E_GPa,poisson,A12_air_1e-20J,A12_water_1e-20J,tabor_air,tabor_water\n"
+                        "mica,70.7,0.25,12.80,2.45,0.21,0.07\nsilica,72.4,0.17,10.38,1.90,0.18,0.06\n"
+                        "calcite,75.0,0.30,12.90,2.53,0.20,0.07\nSi3N4,280.0,0.20,,,,\n");
+  r = run_afm("reproduce thesis --data '" + dir.string() + "' --no-mc");
+  EXPECT_EQ(r.exit_code, 2);
+  EXPECT_NE(r.out.find("MISMATCH"), std::string::npos);
+  r = run_afm("reproduce thesis --data /nonexistent");
+  EXPECT_EQ(r.exit_code, 1);
+  std::filesystem::remove_all(dir);
+}
