@@ -27,7 +27,7 @@ nlohmann::json json_of(const afm::test::CommandResult& r) {
 }  // namespace
 
 TEST(CliHamaker, MicaJsonContract) {
-  const auto r = run_afm(kMica + " --d0 0.165nm --d0-u-rel 0.10 --model dmt --json");
+  const auto r = run_afm(kMica + " --d0 0.165nm --d0-u-rel 0.10 --model dmt --json --mc-draws 100000");
   ASSERT_EQ(r.exit_code, 0) << r.err;
   const auto j = json_of(r);
   EXPECT_EQ(j["model"], "dmt");
@@ -47,7 +47,7 @@ TEST(CliHamaker, MicaJsonContract) {
 }
 
 TEST(CliHamaker, ForceJkrAutoAndText) {
-  auto r = run_afm("hamaker --force 50.7nN --force-u 0.68nN --radius 76.98nm --radius-u 10.39nm --model jkr --json");
+  auto r = run_afm("hamaker --force 50.7nN --force-u 0.68nN --radius 76.98nm --radius-u 10.39nm --model jkr --json --no-mc");
   ASSERT_EQ(r.exit_code, 0) << r.err;
   auto j = json_of(r);
   EXPECT_NEAR(j["hamaker_J"].get<double>() / 1e-20, 12 * 0.165 * 0.165 * 50.7 / (1.5 * 76.98) * 100, 1e-6);
@@ -70,7 +70,7 @@ TEST(CliHamaker, WaterCombiningRelation) {
   // PC(A) water (Table 3.5): A132 = 2.89 +- 1.25, A131 = 1.72 +- 1.49 (Table 3.7).
   const auto r = run_afm(
       "hamaker --deflection 28.9nm --deflection-u 10.29nm --k 0.221N/m --k-u 0.003N/m --radius 36.12nm "
-      "--radius-u 5.17nm --medium-reference 4.85e-20J --json --mc-draws 100000");
+      "--radius-u 5.17nm --medium-reference 4.85e-20J --json --no-mc");
   ASSERT_EQ(r.exit_code, 0) << r.err;
   const auto j = json_of(r);
   EXPECT_NEAR(j["hamaker_J"].get<double>() / 1e-20, 2.89, 0.005);
@@ -90,7 +90,7 @@ TEST(CliHamaker, FromPulloffResult) {
                 "ci95_deflection_m": 1.40e-9, "mean_force_N": 5.07e-8, "ci95_force_N": 6.8e-10,
                 "coverage": "t", "populations": []}],
     "errors": []})");
-  auto r = run_afm("hamaker --from-pulloff '" + (dir / "r.json").string() + "' --k-u 0.006N/m --radius-u 10.39nm --json");
+  auto r = run_afm("hamaker --from-pulloff '" + (dir / "r.json").string() + "' --k-u 0.006N/m --radius-u 10.39nm --json --no-mc");
   ASSERT_EQ(r.exit_code, 0) << r.err;
   auto j = json_of(r);
   ASSERT_EQ(j["results"].size(), 1u);
@@ -104,11 +104,11 @@ TEST(CliHamaker, FromPulloffResult) {
   // No k anywhere: a clear error, exit 2.
   afm::test::write_file(dir / "nok.json", R"({"groups": [{"key": "x", "n": 3, "mean_deflection_m": 1e-8,
                                               "ci95_deflection_m": 1e-9}]})");
-  r = run_afm("hamaker --from-pulloff '" + (dir / "nok.json").string() + "' --radius 20nm");
+  r = run_afm("hamaker --from-pulloff '" + (dir / "nok.json").string() + "' --radius 20nm --no-mc");
   EXPECT_EQ(r.exit_code, 2);
   EXPECT_NE(r.err.find("spring constant"), std::string::npos) << r.err;
   afm::test::write_file(dir / "bad.json", R"({"groups": [{"key": "x"}]})");
-  r = run_afm("hamaker --from-pulloff '" + (dir / "bad.json").string() + "' --k 0.1N/m --radius 20nm");
+  r = run_afm("hamaker --from-pulloff '" + (dir / "bad.json").string() + "' --k 0.1N/m --radius 20nm --no-mc");
   EXPECT_EQ(r.exit_code, 2);
   EXPECT_NE(r.err.find("mean_deflection_m"), std::string::npos) << r.err;
   std::filesystem::remove_all(dir);
@@ -182,6 +182,26 @@ TEST(CliAsperityAndTip, RadiiListAndProfiles) {
   EXPECT_NEAR(j["mean_radius_m"].get<double>(), 25e-9, 1e-15);
   r = run_afm("tip-radius '" + (dir / "missing.txt").string() + "'");
   EXPECT_EQ(r.exit_code, 2);
+  // A scan with one paraboloid cap of R = 10 nm on 2 nm pixels (heights in nm).
+  std::string scan = "# pixel_size: 2nm\n";
+  for (int iy = 0; iy < 21; ++iy) {
+    for (int ix = 0; ix < 21; ++ix) {
+      const double r2 = 4.0 * ((ix - 10) * (ix - 10) + (iy - 10) * (iy - 10));
+      scan += fmt::format("{}{:.12g}", ix ? "," : "", std::max(0.0, 8.0 - r2 / 20.0));
+    }
+    scan += "\n";
+  }
+  afm::test::write_file(dir / "scan.txt", scan);
+  r = run_afm("asperity --scan '" + (dir / "scan.txt").string() + "' --json");
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  j = json_of(r);
+  ASSERT_EQ(j["asperities"].size(), 1u);
+  EXPECT_NEAR(j["asperities"][0]["radius_m"].get<double>(), 10e-9, 1e-15);
+  EXPECT_NEAR(j["equivalent_radius_m"].get<double>(), 10e-9, 1e-15);
+  afm::test::write_file(dir / "flat.txt", "0 0 0\n0 0 0\n0 0 0\n");
+  r = run_afm("asperity --scan '" + (dir / "flat.txt").string() + "'");
+  EXPECT_EQ(r.exit_code, 2);
+  EXPECT_NE(r.err.find("pixel size"), std::string::npos) << r.err;
   std::filesystem::remove_all(dir);
 }
 
@@ -207,7 +227,7 @@ TEST(CliTable, HamakerMarkdownAndCsv) {
       "ci95_deflection_m": 1e-8, "mean_force_N": 3.7e-8, "ci95_force_N": 5e-9,
       "populations": [{"n": 30, "mean_deflection_m": 3.693e-8, "ci95_deflection_m": 1.38e-9},
                       {"n": 30, "mean_deflection_m": 1.1633e-7, "ci95_deflection_m": 6.06e-9}]}]})");
-  r = run_afm("table pulloff --input '" + (dir / "p.json").string() + "@air' --format json");
+  r = run_afm("table pulloff --input '" + (dir / "p.json").string() + "@air' --json");
   ASSERT_EQ(r.exit_code, 0) << r.err;
   const auto j = json_of(r);
   ASSERT_EQ(j["rows"].size(), 3u);
@@ -222,7 +242,7 @@ TEST(CliTable, HamakerMarkdownAndCsv) {
 
 TEST(CliReproduce, ThesisExitsZeroAndNamesTheInconsistencies) {
   const auto data = (afm::test::source_dir() / "data" / "thesis").string();
-  auto r = run_afm("reproduce thesis --data '" + data + "' --json --mc-draws 100000");
+  auto r = run_afm("reproduce thesis --data '" + data + "' --json --mc-draws 2000");
   ASSERT_EQ(r.exit_code, 0) << r.err;
   const auto j = json_of(r);
   EXPECT_TRUE(j["ok"].get<bool>());

@@ -46,7 +46,9 @@ TEST(Thesis, ShippedTablesAreTheReferenceTables) {
 TEST(Thesis, EveryCellReproducedOrANamedInconsistency) {
   // Inputs from the shared reference, so that the published values are the reference's.
   const auto data = th::load(afm::test::shared_dir() / "data" / "thesis");
-  const auto rep = th::reproduce(data, fast());
+  th::ReproduceOptions o;
+  o.monte_carlo = false;  // the verdicts do not depend on it
+  const auto rep = th::reproduce(data, o);
   // 11 rows x 2 (Table 3.2) + 6 (3.3) + 14 DMT x 2 + 6 JKR x 2 (3.6, 3.7) = 68 cells.
   EXPECT_EQ(rep.cells.size(), 68u);
   const std::set<std::tuple<std::string, std::string, std::string>> named{

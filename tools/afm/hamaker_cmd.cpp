@@ -134,7 +134,7 @@ void print_text(const contact::HamakerResult& r, const contact::HamakerRequest& 
              r.hamaker.value / u, r.hamaker.gum.expanded_uncertainty / u, r.hamaker.gum.coverage_factor,
              uncertainty::to_string(r.stated));
   fmt::print("  budget (share of variance):");
-  for (const auto& b : r.hamaker.gum.budget) fmt::print(" {} {:.1f} %", b.input, 100.0 * b.share);
+  for (const auto& b : r.hamaker.gum.budget) fmt::print(" {} {:.1f} %", b.input, 100.0 * b.share + 0.0);  // + 0.0: no "-0.0"
   fmt::print("\n");
   if (r.hamaker.mc) {
     const auto& m = *r.hamaker.mc;

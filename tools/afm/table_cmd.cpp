@@ -23,6 +23,7 @@ struct TableOptions {
   std::vector<std::string> inputs;
   std::string format = "markdown";
   int digits = 2;
+  bool json = false;
 };
 
 struct Entry {
@@ -155,7 +156,8 @@ std::string latex_escape(const std::string& s) {
 int run_table(const TableOptions& o) {
   if (o.kind != "hamaker" && o.kind != "pulloff")
     throw InvalidArgument("table: expected hamaker or pulloff, found '" + o.kind + "'");
-  if (o.format != "markdown" && o.format != "csv" && o.format != "latex" && o.format != "json")
+  const std::string format = o.json ? std::string("json") : o.format;
+  if (format != "markdown" && format != "csv" && format != "latex" && format != "json")
     throw InvalidArgument("--format: expected markdown, csv, latex or json, found '" + o.format + "'");
   if (o.digits < 0 || o.digits > 10) throw InvalidArgument("--digits: expected 0..10");
   Table t;
@@ -190,7 +192,7 @@ int run_table(const TableOptions& o) {
       errors.push_back({file, e.what()});
     }
   }
-  if (o.format == "json") {
+  if (format == "json") {
     nlohmann::json rows = nlohmann::json::array();
     for (const auto& r : t.rows) {
       nlohmann::json cells = nlohmann::json::object();
@@ -202,7 +204,7 @@ int run_table(const TableOptions& o) {
     }
     nlohmann::json out{{"title", t.title}, {"columns", t.columns}, {"rows", rows}, {"errors", errors_json(errors)}};
     std::cout << out.dump(2) << "\n";
-  } else if (o.format == "csv") {
+  } else if (format == "csv") {
     std::cout << "row";
     for (const auto& c : t.columns) std::cout << "," << csv_quote(c) << "," << csv_quote(c + " u95");
     std::cout << "\n";
@@ -215,7 +217,7 @@ int run_table(const TableOptions& o) {
       }
       std::cout << "\n";
     }
-  } else if (o.format == "latex") {
+  } else if (format == "latex") {
     std::cout << "% " << t.title << "\n\\begin{tabular}{l" << std::string(t.columns.size(), 'c') << "}\n\\hline\n";
     std::cout << "Material";
     for (const auto& c : t.columns) std::cout << " & " << latex_escape(c);
@@ -256,6 +258,7 @@ void setup_table(CLI::App& app) {
                   "Result files: `afm hamaker --json` outputs, or `afm pulloff --json` outputs (FILE[@ENVIRONMENT])")
       ->required();
   sub->add_option("--format", o->format, "markdown (default), csv, latex or json");
+  sub->add_flag("--json", o->json, "Same as --format json");
   sub->add_option("--digits", o->digits, "Decimals printed (default 2, as the thesis)");
   sub->footer(kExitCodesHelp);
   set_action(sub, [o] { return run_table(*o); });
