@@ -2,6 +2,7 @@
 # in the same run. Listed per area in bench/<area>.cmake.
 set(AFM_BENCH_AREAS io adhesion)
 set(AFM_BENCH_AREAS io dem)
+set(AFM_BENCH_AREAS io contact)
 foreach(area IN LISTS AFM_BENCH_AREAS)
   if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/${area}.cmake)
     include(${CMAKE_CURRENT_SOURCE_DIR}/${area}.cmake)

@@ -14,5 +14,11 @@ void setup_report(CLI::App& app);
 void setup_pulloff(CLI::App& app);
 void setup_dem(CLI::App& app);
 void setup_simulate(CLI::App& app);
+void setup_hamaker(CLI::App& app);
+void setup_tabor(CLI::App& app);
+void setup_asperity(CLI::App& app);
+void setup_tip_radius(CLI::App& app);
+void setup_table(CLI::App& app);
+void setup_reproduce(CLI::App& app);
 
 }  // namespace afm::cli
