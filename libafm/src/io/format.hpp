@@ -55,5 +55,11 @@ class VectorReader : public CurveReader {
 // Openers of the formats in this library (one per reader source file).
 std::unique_ptr<CurveReader> open_native(std::shared_ptr<const FileData>, const ReadOptions&);
 int probe_native(const FileData&);
+std::unique_ptr<CurveReader> open_ibw(std::shared_ptr<const FileData>, const ReadOptions&);
+int probe_ibw(const FileData&);
+std::unique_ptr<CurveReader> open_nanoscope(std::shared_ptr<const FileData>, const ReadOptions&);
+int probe_nanoscope(const FileData&);
+std::unique_ptr<CurveReader> open_park_tiff(std::shared_ptr<const FileData>, const ReadOptions&);
+int probe_park_tiff(const FileData&);
 
 }  // namespace afm::io::detail

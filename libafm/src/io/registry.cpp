@@ -18,6 +18,9 @@ const std::vector<Format>& registry() {
   // Add a format: one line here, its probe and opener in its own source file.
   static const std::vector<Format> formats = {
       {"native", "libafm native curve text (# afm-curve: 1)", probe_native, open_native},
+      {"ibw", "Asylum Research Igor binary wave v5 (.ibw), also per-point force-map export folders", probe_ibw, open_ibw},
+      {"nanoscope", "Bruker/Veeco NanoScope force file (.spm, .000): single curves and force volumes", probe_nanoscope, open_nanoscope},
+      {"park-tiff", "Park Systems TIFF with spectroscopy (tags 50438/50439)", probe_park_tiff, open_park_tiff},
   };
   return formats;
 }

@@ -2,4 +2,7 @@ list(APPEND AFM_SOURCES
   src/io/registry.cpp
   src/io/native.cpp
   src/io/zip.cpp
+  src/io/ibw.cpp
+  src/io/nanoscope.cpp
+  src/io/park_tiff.cpp
 )
