@@ -16,3 +16,6 @@ endfunction()
 
 # One line per binary format (added with each reader).
 afm_add_fuzzer(native)
+afm_add_fuzzer(ibw)
+afm_add_fuzzer(nanoscope)
+afm_add_fuzzer(park-tiff)

@@ -124,9 +124,24 @@ std::string type_name(int type) {
 /// Header check used by the probe: version 5 in either byte order and the checksum
 /// (the 16-bit words of BinHeader5 + WaveHeader5 sum to zero).
 int header_score(std::string_view b) {
-  if (b.size() < kBinHeaderSize + kWaveHeaderSize) return 0;
+  if (b.size() < kBinHeaderSize + kWaveHeaderSize) {
+    // Too short to check: a version-5 start is a weak hint, so the opener can say why.
+    return b.size() >= 2 && (b.substr(0, 2) == std::string_view("\x05\0", 2) ||
+                             b.substr(0, 2) == std::string_view("\0\x05", 2)) ? 5 : 0;
+  }
   for (ByteOrder order : {ByteOrder::little, ByteOrder::big}) {
-    if (ByteReader::decode<std::int16_t>(b.data(), order) != 5) continue;
+    const auto version = ByteReader::decode<std::int16_t>(b.data(), order);
+    if (version >= 1 && version <= 3) {
+      // Older waves (BinHeader1/2/3 of 8/16/20 bytes + the 110-byte WaveHeader2) are
+      // recognised by their checksum so the opener can say they are not supported.
+      const std::size_t n = (version == 1 ? 8 : version == 2 ? 16 : 20) + 110;
+      std::uint16_t sum = 0;
+      for (std::size_t i = 0; i + 1 < n; i += 2)
+        sum = static_cast<std::uint16_t>(sum + ByteReader::decode<std::uint16_t>(b.data() + i, order));
+      if (sum == 0) return 60;
+      continue;
+    }
+    if (version != 5) continue;
     std::uint16_t sum = 0;
     for (std::size_t i = 0; i < kBinHeaderSize + kWaveHeaderSize; i += 2) {
       sum = static_cast<std::uint16_t>(sum + ByteReader::decode<std::uint16_t>(b.data() + i, order));
@@ -170,7 +185,7 @@ Wave parse_wave(std::string_view bytes, const std::string& file) {
     if (static_cast<std::uint64_t>(v) > bytes.size()) {
       r.fail_field(off, name,
                    std::string(name) + " = " + std::to_string(v) + " bytes, but the file has only " +
-                       std::to_string(bytes.size()) + " bytes");
+                       std::to_string(bytes.size()) + " bytes (truncated file or lying header)");
     }
     return static_cast<std::uint64_t>(v);
   };
@@ -539,6 +554,11 @@ int find_label(const Wave& w, std::initializer_list<const char*> names) {
 ForceCurve curve_from_wave(const Wave& w, std::string_view bytes, const std::string& file) {
   ForceCurve c;
   const auto kv = parse_note(w.note);
+  if (w.rows() == 0) {
+    FileLocation where;
+    where.byte_offset = w.data_offset;
+    throw ParseError(file, where, std::string(kReader) + ": wave '" + w.name + "' has no data points");
+  }
   if (w.ndims() > 2) {
     std::string layers;
     for (std::size_t i = 0; i + 1 < w.labels[2].size(); ++i)
@@ -561,11 +581,6 @@ ForceCurve curve_from_wave(const Wave& w, std::string_view bytes, const std::str
                          " points" + (l.empty() ? "" : ", label '" + l + "'") +
                          "): a force curve needs deflection and z columns (an N x 3 Raw/Defl/ZSnsr "
                          "wave); for a per-point force-map export give the export folder");
-  }
-  if (w.rows() == 0) {
-    FileLocation where;
-    where.byte_offset = w.data_offset;
-    throw ParseError(file, where, std::string(kReader) + ": wave '" + w.name + "' has no data points");
   }
   int defl = find_label(w, {"Defl", "DeflV", "Deflection"});
   int z = find_label(w, {"ZSnsr", "ZSensor", "Raw", "LVDT", "Height"});
