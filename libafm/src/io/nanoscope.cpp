@@ -619,12 +619,18 @@ class NanoscopeReader : public CurveReader {
     const char* p = fd_->bytes.data() + ch.offset + (i * per_curve + first) * ch.bytes_per_sample;
     const double scale = ch.volts_per_lsb * ch.fraction;
     out.resize(static_cast<std::size_t>(n));
-    for (std::uint64_t k = 0; k < n; ++k) {
-      const char* q = p + k * ch.bytes_per_sample;
-      const double raw = ch.bytes_per_sample == 4
-                             ? static_cast<double>(ByteReader::decode<std::int32_t>(q, ByteOrder::little))
-                             : static_cast<double>(ByteReader::decode<std::int16_t>(q, ByteOrder::little));
-      out[static_cast<std::size_t>(reverse ? n - 1 - k : k)] = raw * scale;
+    double* o = out.data();
+    const auto count = static_cast<std::size_t>(n);
+    if (ch.bytes_per_sample == 4) {
+      for (std::size_t k = 0; k < count; ++k) {
+        const double v = ByteReader::decode<std::int32_t>(p + 4 * k, ByteOrder::little) * scale;
+        o[reverse ? count - 1 - k : k] = v;
+      }
+    } else {
+      for (std::size_t k = 0; k < count; ++k) {
+        const double v = ByteReader::decode<std::int16_t>(p + 2 * k, ByteOrder::little) * scale;
+        o[reverse ? count - 1 - k : k] = v;
+      }
     }
   }
 
@@ -667,10 +673,12 @@ class NanoscopeReader : public CurveReader {
       // Extend: from the far end (0) to the turnaround (ramp); retract: back again.
       ext.z_m.resize(static_cast<std::size_t>(d.n_ext));
       ret.z_m.resize(static_cast<std::size_t>(d.n_ret));
-      for (std::size_t k = 0; k < ext.z_m.size(); ++k)
-        ext.z_m[k] = d.n_ext > 1 ? ramp * static_cast<double>(k) / static_cast<double>(d.n_ext - 1) : ramp;
-      for (std::size_t k = 0; k < ret.z_m.size(); ++k)
-        ret.z_m[k] = d.n_ret > 1 ? ramp * (1.0 - static_cast<double>(k) / static_cast<double>(d.n_ret - 1)) : ramp;
+      const double se = d.n_ext > 1 ? ramp / static_cast<double>(d.n_ext - 1) : 0.0;
+      const double sr = d.n_ret > 1 ? ramp / static_cast<double>(d.n_ret - 1) : 0.0;
+      for (std::size_t k = 0; k < ext.z_m.size(); ++k) ext.z_m[k] = d.n_ext > 1 ? se * static_cast<double>(k) : ramp;
+      ext.z_m.back() = ramp;
+      for (std::size_t k = 0; k < ret.z_m.size(); ++k) ret.z_m[k] = ramp - sr * static_cast<double>(k);
+      ret.z_m.back() = d.n_ret > 1 ? 0.0 : ramp;
     }
     // Time from the ramp duration (ramp size / velocity, both in V and V/s).
     if (d.ramp_V && L_.fwd_vel_V_per_s) {
@@ -680,10 +688,10 @@ class NanoscopeReader : public CurveReader {
       ret.duration_s = t_ret;
       ext.time_s.resize(ext.deflection.size());
       ret.time_s.resize(ret.deflection.size());
-      for (std::size_t k = 0; k < ext.time_s.size(); ++k)
-        ext.time_s[k] = t_ext * static_cast<double>(k) / static_cast<double>(ext.time_s.size());
-      for (std::size_t k = 0; k < ret.time_s.size(); ++k)
-        ret.time_s[k] = t_ext + t_ret * static_cast<double>(k) / static_cast<double>(ret.time_s.size());
+      const double de = t_ext / static_cast<double>(ext.time_s.size());
+      const double dr = t_ret / static_cast<double>(ret.time_s.size());
+      for (std::size_t k = 0; k < ext.time_s.size(); ++k) ext.time_s[k] = de * static_cast<double>(k);
+      for (std::size_t k = 0; k < ret.time_s.size(); ++k) ret.time_s[k] = t_ext + dr * static_cast<double>(k);
     }
     c.segments.push_back(std::move(ext));
     c.segments.push_back(std::move(ret));
