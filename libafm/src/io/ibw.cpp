@@ -443,7 +443,9 @@ void build_segments(ForceCurve& c, const std::vector<double>& z, const std::vect
   } else {
     // No usable Indexes: split at the z turning point (ZSnsr grows toward the sample).
     const std::size_t turn = n ? static_cast<std::size_t>(zhi - z.begin()) : 0;
-    if (kv.count("Indexes") == 0) c.warnings.push_back("no Indexes in the note: split at the z turning point");
+    c.warnings.push_back(kv.count("Indexes") == 0
+                             ? "no Indexes in the note: split at the z turning point"
+                             : "Indexes lists fewer than 2 boundaries: split at the z turning point");
     ranges.emplace_back(0, std::min(n, turn + 1));
     kinds.push_back(SegmentKind::approach);
     labels.push_back("to z turning point");
