@@ -138,6 +138,8 @@ TEST(NanoscopeReader, ForceVolumeStreams256CurvesOnA16x16Grid) {
     EXPECT_EQ(*c->meta.grid->nx, 16u);
     EXPECT_EQ(*c->meta.grid->ny, 16u);
     EXPECT_DOUBLE_EQ(ext.z_m.back(), 151.4807 * kZsens);  // ramp 2000 nm
+    EXPECT_NEAR(ext.z_m.back(), 2000e-9, 0.05e-9);
+    EXPECT_DOUBLE_EQ(*c->meta.velocity_m_per_s, 308.188 * kZsens);
     // Hand decode: curve n at 80960 + 8192 n; these int32 carry 8 fractional bits.
     const std::size_t off = 80960 + 8192 * n;
     EXPECT_DOUBLE_EQ(ext.deflection.back(), i32_at(b, off) / 256.0 * kVperLSB);
