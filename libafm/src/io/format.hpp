@@ -61,5 +61,11 @@ std::unique_ptr<CurveReader> open_nanoscope_text(std::shared_ptr<const FileData>
 int probe_nanoscope_text(const FileData&);
 std::unique_ptr<CurveReader> open_delimited(std::shared_ptr<const FileData>, const ReadOptions&);
 int probe_delimited(const FileData&);
+std::unique_ptr<CurveReader> open_ibw(std::shared_ptr<const FileData>, const ReadOptions&);
+int probe_ibw(const FileData&);
+std::unique_ptr<CurveReader> open_nanoscope(std::shared_ptr<const FileData>, const ReadOptions&);
+int probe_nanoscope(const FileData&);
+std::unique_ptr<CurveReader> open_park_tiff(std::shared_ptr<const FileData>, const ReadOptions&);
+int probe_park_tiff(const FileData&);
 
 }  // namespace afm::io::detail

@@ -21,6 +21,9 @@ const std::vector<Format>& registry() {
       {"jpk-text", "JPK Data Processing TEXT EXPORT (.txt, .txt.gz)", probe_jpk_text, open_jpk_text},
       {"nanoscope-text", "Bruker Nanoscope Analysis ASCII force export", probe_nanoscope_text, open_nanoscope_text},
       {"delimited", "generic delimited table, mapped with --columns", probe_delimited, open_delimited},
+      {"ibw", "Asylum Research Igor binary wave v5 (.ibw), also per-point force-map export folders", probe_ibw, open_ibw},
+      {"nanoscope", "Bruker/Veeco NanoScope force file (.spm, .000): single curves and force volumes", probe_nanoscope, open_nanoscope},
+      {"park-tiff", "Park Systems TIFF with spectroscopy (tags 50438/50439)", probe_park_tiff, open_park_tiff},
   };
   return formats;
 }

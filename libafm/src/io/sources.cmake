@@ -5,4 +5,7 @@ list(APPEND AFM_SOURCES
   src/io/nanoscope_text.cpp
   src/io/delimited.cpp
   src/io/zip.cpp
+  src/io/ibw.cpp
+  src/io/nanoscope.cpp
+  src/io/park_tiff.cpp
 )
