@@ -15,6 +15,12 @@ function(afm_add_test)
     target_compile_definitions(${T_NAME} PRIVATE AFM_TEST_REQUIRES_PROGRAM="${T_REQUIRES_PROGRAM}")
   endif()
   add_test(NAME ${T_NAME} COMMAND ${T_NAME})
-  set_tests_properties(${T_NAME} PROPERTIES SKIP_RETURN_CODE 77
+  # A hang fails the test instead of stalling CI (sanitizer builds are ~10x slower).
+  if(AFM_SANITIZE)
+    set(timeout 1200)
+  else()
+    set(timeout 300)
+  endif()
+  set_tests_properties(${T_NAME} PROPERTIES SKIP_RETURN_CODE 77 TIMEOUT ${timeout}
     ENVIRONMENT "AFM_BIN=${PROJECT_BINARY_DIR}/bin/afm")
 endfunction()

@@ -98,6 +98,13 @@ TEST(NanoscopeText, UnquotedBinaryHeaderIsNotClaimed) {
   std::string bin = "\\*Force file list\r\n\\Version: 0x09200000\r\n\\*File list end\r\n";
   bin += std::string("\x1a\x00\x00\x05", 4) + std::string(64, '\x7f');
   const auto p = write("bin.spm", bin);
-  afm::io::ReadOptions ro;
-  EXPECT_THROW(afm::io::detect_format(p), afm::UnsupportedFormat);
+  // The text reader must leave binary NanoScope files to the binary reader (which may
+  // claim it, or nothing does).
+  std::string format;
+  try {
+    format = afm::io::detect_format(p);
+  } catch (const afm::UnsupportedFormat&) {
+    format = "none";
+  }
+  EXPECT_NE(format, "nanoscope-text");
 }
