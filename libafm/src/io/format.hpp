@@ -55,5 +55,17 @@ class VectorReader : public CurveReader {
 // Openers of the formats in this library (one per reader source file).
 std::unique_ptr<CurveReader> open_native(std::shared_ptr<const FileData>, const ReadOptions&);
 int probe_native(const FileData&);
+std::unique_ptr<CurveReader> open_afm_workshop(std::shared_ptr<const FileData>, const ReadOptions&);
+int probe_afm_workshop(const FileData&);
+std::unique_ptr<CurveReader> open_afm_workshop_map(std::shared_ptr<const FileData>, const ReadOptions&);
+int probe_afm_workshop_map(const FileData&);
+std::unique_ptr<CurveReader> open_ntmdt_text(std::shared_ptr<const FileData>, const ReadOptions&);
+int probe_ntmdt_text(const FileData&);
+std::unique_ptr<CurveReader> open_chiaro(std::shared_ptr<const FileData>, const ReadOptions&);
+int probe_chiaro(const FileData&);
+std::unique_ptr<CurveReader> open_afmformats_tab(std::shared_ptr<const FileData>, const ReadOptions&);
+int probe_afmformats_tab(const FileData&);
+std::unique_ptr<CurveReader> open_afmformats_h5(std::shared_ptr<const FileData>, const ReadOptions&);
+int probe_afmformats_h5(const FileData&);
 
 }  // namespace afm::io::detail

@@ -18,6 +18,12 @@ const std::vector<Format>& registry() {
   // Add a format: one line here, its probe and opener in its own source file.
   static const std::vector<Format> formats = {
       {"native", "libafm native curve text (# afm-curve: 1)", probe_native, open_native},
+      {"afm-workshop", "AFM Workshop force-distance CSV", probe_afm_workshop, open_afm_workshop},
+      {"afm-workshop-map", "AFM Workshop mapping zip (one CSV per point)", probe_afm_workshop_map, open_afm_workshop_map},
+      {"ntmdt-text", "NT-MDT Nova text export (3 columns, decimal commas)", probe_ntmdt_text, open_ntmdt_text},
+      {"chiaro", "Optics11 Chiaro indentation text (or a zip of it)", probe_chiaro, open_chiaro},
+      {"afmformats-tab", "afmformats .tab export", probe_afmformats_tab, open_afmformats_tab},
+      {"afmformats-h5", "afmformats HDF5 export", probe_afmformats_h5, open_afmformats_h5},
   };
   return formats;
 }
