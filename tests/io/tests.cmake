@@ -1,1 +1,5 @@
 afm_add_test(NAME test_io_native SOURCES io/native_test.cpp)
+afm_add_test(NAME test_io_afm_workshop SOURCES io/afm_workshop_test.cpp SHARED_DATA LIBS PkgConfig::LIBZIP)
+afm_add_test(NAME test_io_ntmdt SOURCES io/ntmdt_test.cpp SHARED_DATA)
+afm_add_test(NAME test_io_chiaro SOURCES io/chiaro_test.cpp SHARED_DATA LIBS PkgConfig::LIBZIP)
+afm_add_test(NAME test_io_afmformats SOURCES io/afmformats_test.cpp SHARED_DATA LIBS PkgConfig::HDF5)

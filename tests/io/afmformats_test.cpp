@@ -1,0 +1,192 @@
+// afmformats .tab and .h5 exports: oracle values from shared/data/real/SOURCES.md, the
+// .tab cross-checked sample by sample against the .h5 (same curve), corrupt copies.
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <fstream>
+#include <iterator>
+
+#include <hdf5.h>
+
+#include "afm/error.hpp"
+#include "afm/io.hpp"
+#include "test_support.hpp"
+
+namespace fs = std::filesystem;
+using afm::test::real_file;
+
+namespace {
+
+const char* kH5 = "afmformats-export/fmt-hdf5-fd_version_0.13.3.h5";
+const char* kTab = "afmformats-export/fmt-tab-fd_version_0.13.3.tab";
+constexpr double kK = 0.02230065831827453;
+constexpr double kSens = 9.120708714532604e-08;
+
+std::string slurp(const fs::path& p) {
+  std::ifstream in(p, std::ios::binary);
+  return std::string(std::istreambuf_iterator<char>(in), std::istreambuf_iterator<char>());
+}
+
+std::string parse_error_of(const fs::path& p, const afm::io::ReadOptions& o = {}) {
+  try {
+    (void)afm::io::read_all(p, o);
+  } catch (const afm::ParseError& e) {
+    return e.what();
+  }
+  return "(no ParseError)";
+}
+
+std::vector<double> flat(const afm::ForceCurve& c, std::vector<double> afm::Segment::*field) {
+  std::vector<double> out;
+  for (const auto& s : c.segments) out.insert(out.end(), (s.*field).begin(), (s.*field).end());
+  return out;
+}
+
+}  // namespace
+
+TEST(AfmformatsH5, Oracles) {
+  const auto p = real_file(kH5);
+  EXPECT_EQ(afm::io::detect_format(p), "afmformats-h5");
+  auto curves = afm::io::read_all(p);
+  ASSERT_EQ(curves.size(), 1u);
+  const auto& c = curves[0];
+  EXPECT_DOUBLE_EQ(*c.meta.spring_constant_N_per_m, kK);
+  EXPECT_DOUBLE_EQ(*c.meta.deflection_sensitivity_m_per_V, kSens);
+  // The h5 holds the whole curve: 7796 points (its "point count" attribute says the same).
+  EXPECT_EQ(c.total_points(), 7796u);
+  EXPECT_EQ(c.meta.extra.at("point count"), "7796");
+  ASSERT_EQ(c.segments.size(), 2u);
+  EXPECT_EQ(c.segments[0].kind, afm::SegmentKind::approach);
+  EXPECT_EQ(c.segments[1].kind, afm::SegmentKind::retract);
+  const auto f = flat(c, &afm::Segment::deflection);
+  EXPECT_NEAR(f[2000], -7.038311459845539e-10, 1e-12 * 7.038311459845539e-10);
+  // Signs: afmformats heights grow away from the sample; z = -height (piezo).
+  EXPECT_NEAR(c.segments[0].z_m[0], -4.8831676742721277e-05, 1e-18);
+  EXPECT_NEAR(c.segments[0].height_measured_m[0], -6.6379894403380618e-05, 1e-18);
+  EXPECT_GT(c.segments[0].z_m.back(), c.segments[0].z_m.front());  // approach moves toward the sample
+  EXPECT_DOUBLE_EQ(c.segments[0].time_s[2000], 1.0);
+  EXPECT_EQ(c.meta.instrument, "JPK00758-CellHesion-200");
+  EXPECT_EQ(c.meta.software, "JPK 5.0.76");
+  EXPECT_EQ(c.meta.extra.at("exported_by"), "afmformats 0.13.3");
+  EXPECT_DOUBLE_EQ(*c.meta.velocity_m_per_s, 1.111934766493699e-05);
+  EXPECT_DOUBLE_EQ(*c.meta.retract_velocity_m_per_s, 2.4999999999999998e-05);
+  // A new spring constant rescales the stored forces.
+  afm::io::ReadOptions o;
+  o.overrides.spring_constant_N_per_m = 2 * kK;
+  EXPECT_NEAR(flat(afm::io::read_all(p, o)[0], &afm::Segment::deflection)[2000], 2 * -7.038311459845539e-10,
+              1e-12 * 1.4e-9);
+}
+
+TEST(AfmformatsTab, OraclesAndTheGluedFirstRow) {
+  const auto p = real_file(kTab);
+  EXPECT_EQ(afm::io::detect_format(p), "afmformats-tab");
+  auto curves = afm::io::read_all(p);
+  ASSERT_EQ(curves.size(), 1u);
+  const auto& c = curves[0];
+  EXPECT_DOUBLE_EQ(*c.meta.spring_constant_N_per_m, kK);
+  EXPECT_DOUBLE_EQ(*c.meta.deflection_sensitivity_m_per_V, kSens);
+  const auto f = flat(c, &afm::Segment::deflection);
+  const auto t = flat(c, &afm::Segment::time_s);
+  // The row glued to the column names ("...time-6.7744671e-10<TAB>...") is a real sample
+  // (t = 1.1245 s, the h5's sample 2249): we keep it, afmformats drops it. So afmformats'
+  // 4028 points and force[2000] = -6.7762282e-10 N are our 4029 points and force[2001].
+  EXPECT_EQ(c.total_points(), 4029u);
+  EXPECT_DOUBLE_EQ(f[0], -6.7744671e-10);
+  EXPECT_DOUBLE_EQ(t[0], 1.1245);
+  EXPECT_DOUBLE_EQ(c.segments[0].z_m[0], -3.7875836e-05);
+  EXPECT_DOUBLE_EQ(c.segments[0].height_measured_m[0], -5.5198847e-05);
+  EXPECT_NEAR(f[2001], -6.7762282e-10, 1e-12 * 6.7762282e-10);
+  EXPECT_EQ(c.segments[0].size(), 3147u);
+  EXPECT_EQ(c.segments[1].size(), 882u);
+  EXPECT_EQ(c.meta.extra.at("exported_by"), "afmformats 0.13.3");
+
+  // Cross-check against the h5 of the same curve: tab sample i is h5 sample 2249 + i.
+  const auto h = afm::io::read_all(real_file(kH5))[0];
+  const auto hf = flat(h, &afm::Segment::deflection);
+  const auto ht = flat(h, &afm::Segment::time_s);
+  const auto hz = flat(h, &afm::Segment::z_m);
+  const auto z = flat(c, &afm::Segment::z_m);
+  for (std::size_t i = 0; i < c.segments[0].size(); i += 97) {
+    EXPECT_NEAR(t[i], ht[2249 + i], 1e-9) << i;
+    EXPECT_NEAR(f[i], hf[2249 + i], 1e-7 * std::fabs(hf[2249 + i])) << i;
+    EXPECT_NEAR(z[i], hz[2249 + i], 1e-7 * std::fabs(hz[2249 + i])) << i;
+  }
+}
+
+TEST(AfmformatsTab, BadInputGivesParseErrorsWithLocation) {
+  const std::string text = slurp(real_file(kTab));
+  const auto dir = afm::test::temp_dir("aftab");
+  {  // truncated inside the row of line 1000
+    std::size_t pos = 0;
+    for (int i = 0; i < 999; ++i) pos = text.find('\n', pos) + 1;
+    afm::test::write_file(dir / "trunc.tab", text.substr(0, text.find('\t', pos)));
+    const std::string e = parse_error_of(dir / "trunc.tab");
+    EXPECT_NE(e.find("line 1000"), std::string::npos) << e;
+    EXPECT_NE(e.find("truncated last row"), std::string::npos) << e;
+  }
+  {  // a bad cell on line 27 (the first row after the glued one), column 3
+    std::string bad = text;
+    const auto at = bad.find("3.7871432e-05");
+    bad.replace(at, 13, "3.7871432e-0x");
+    afm::test::write_file(dir / "cell.tab", bad);
+    const std::string e = parse_error_of(dir / "cell.tab");
+    EXPECT_NE(e.find("line 27, column 3"), std::string::npos) << e;
+    EXPECT_NE(e.find("height (piezo)"), std::string::npos) << e;
+  }
+  {  // no force column
+    std::string bad = text;
+    bad.replace(bad.find("# force\t"), 8, "# forse\t");
+    afm::test::write_file(dir / "cols.tab", bad);
+    const std::string e = parse_error_of(dir / "cols.tab");
+    EXPECT_NE(e.find("no 'force' column"), std::string::npos) << e;
+  }
+  {  // broken JSON
+    std::string bad = text;
+    bad.replace(bad.find("\"duration\": 2.014,"), 18, "\"duration\": 2.014 ");
+    afm::test::write_file(dir / "json.tab", bad);
+    const std::string e = parse_error_of(dir / "json.tab");
+    EXPECT_NE(e.find("line 3"), std::string::npos) << e;
+    EXPECT_NE(e.find("not valid JSON"), std::string::npos) << e;
+  }
+  fs::remove_all(dir);
+}
+
+TEST(AfmformatsH5, CorruptFilesGiveParseErrors) {
+  const std::string bytes = slurp(real_file(kH5));
+  const auto dir = afm::test::temp_dir("afh5");
+  // Truncated at several places: a ParseError naming the file, never a crash.
+  for (std::size_t cut : {std::size_t{8}, std::size_t{100}, std::size_t{2048}, bytes.size() / 2,
+                          bytes.size() - 100}) {
+    afm::test::write_file(dir / "trunc.h5", bytes.substr(0, cut));
+    const std::string e = parse_error_of(dir / "trunc.h5");
+    EXPECT_NE(e.find("trunc.h5"), std::string::npos) << cut << ": " << e;
+    EXPECT_NE(e.find("afmformats HDF5 reader"), std::string::npos) << cut << ": " << e;
+  }
+  // A valid HDF5 file that is not an afmformats export.
+  {
+    const auto path = dir / "other.h5";
+    hid_t f = H5Fcreate(path.string().c_str(), H5F_ACC_TRUNC, H5P_DEFAULT, H5P_DEFAULT);
+    ASSERT_GE(f, 0);
+    hsize_t n = 3;
+    hid_t space = H5Screate_simple(1, &n, nullptr);
+    hid_t d = H5Dcreate2(f, "data", H5T_NATIVE_DOUBLE, space, H5P_DEFAULT, H5P_DEFAULT, H5P_DEFAULT);
+    const double v[3] = {1, 2, 3};
+    H5Dwrite(d, H5T_NATIVE_DOUBLE, H5S_ALL, H5S_ALL, H5P_DEFAULT, v);
+    H5Dclose(d);
+    H5Sclose(space);
+    H5Fclose(f);
+    const std::string e = parse_error_of(path);
+    EXPECT_NE(e.find("not an afmformats export"), std::string::npos) << e;
+  }
+  fs::remove_all(dir);
+}
+
+TEST(Afmformats, InspectBothExports) {
+  const auto r = afm::test::run_afm("inspect --json '" + real_file(kH5).string() + "' '" +
+                                    real_file(kTab).string() + "'");
+  EXPECT_EQ(r.exit_code, 0) << r.err;
+  EXPECT_NE(r.out.find("\"format\": \"afmformats-h5\""), std::string::npos);
+  EXPECT_NE(r.out.find("\"format\": \"afmformats-tab\""), std::string::npos);
+  EXPECT_NE(r.out.find("\"points\": 5396"), std::string::npos) << r.out.substr(0, 1500);
+  EXPECT_NE(r.out.find("\"points\": 3147"), std::string::npos);
+}
