@@ -260,3 +260,29 @@ TEST(AfmWorkshop, InspectPrintsTheCurves) {
   EXPECT_NE(r.out.find("\"format\": \"afm-workshop-map\""), std::string::npos);
   EXPECT_NE(r.out.find("\"spring_constant_N_per_m\": 20.0"), std::string::npos) << r.out.substr(0, 2000);
 }
+
+TEST(AfmWorkshop, ColumnsByNameUnitsAndClockNormalisation) {
+  const auto dir = afm::test::temp_dir("aw-synth");
+  afm::test::write_file(dir / "s.csv",
+                        "Force-Distance Curve\nDate: Monday, March 2, 2020\nTime:\t12:05:07 AM\n\n"
+                        "Retract Force(nN),Retract Z-Sense(um),Extend Z-Sense(um),Extend Force(pN)\n"
+                        "1.0,2.0,1.0,500\n0.5,1.5,1.5,100\n\n");
+  auto c = afm::io::read_all(dir / "s.csv")[0];
+  EXPECT_EQ(c.meta.date, "2020-03-02");
+  EXPECT_EQ(c.meta.time, "00:05:07");
+  EXPECT_DOUBLE_EQ(c.segments[0].z_m[1], 1.5e-6);
+  EXPECT_DOUBLE_EQ(c.segments[0].deflection[0], 500e-12);
+  EXPECT_DOUBLE_EQ(c.segments[1].z_m[0], 2e-6);
+  EXPECT_DOUBLE_EQ(c.segments[1].deflection[1], 0.5e-9);
+  afm::test::write_file(dir / "pm.csv",
+                        "Force-Distance Curve\nTime:\t12:30:00 PM\n\n"
+                        "Extend Z-Sense(nm),Extend T-B(V),Retract Z-Sense(nm),Retract T-B(V)\n1,2,3,4\n");
+  EXPECT_EQ(afm::io::read_all(dir / "pm.csv")[0].meta.time, "12:30:00");
+  afm::test::write_file(dir / "junk.csv", "Force-Distance Curve\nthis is not a header\n\n");
+  afm::io::ReadOptions forced;
+  forced.format = "afm-workshop";
+  const std::string e = parse_error_of(dir / "junk.csv", forced);
+  EXPECT_NE(e.find("line 2"), std::string::npos) << e;
+  EXPECT_NE(e.find("expected 'key:<TAB>value'"), std::string::npos) << e;
+  fs::remove_all(dir);
+}

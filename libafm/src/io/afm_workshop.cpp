@@ -333,13 +333,21 @@ Parsed parse_csv_impl(std::string_view text, const std::string& file, const std:
   while (cur.next(line)) {
     const std::string_view t = trim(line);
     if (t.empty()) continue;
-    auto sep = t.find(":\t");
-    std::size_t vstart = sep + 2;
-    if (sep == std::string_view::npos && t.find(',') == std::string_view::npos) {
-      sep = t.find(':');
-      vstart = sep + 1;
-    }
-    if (sep != std::string_view::npos) {
+    const std::string lt = lower(t.substr(0, 8));
+    if (!starts_with(lt, "extend ") && !starts_with(lt, "retract ")) {
+      // A "key:<TAB>value" line (a bare "key: value" is accepted too).
+      auto sep = t.find(":\t");
+      std::size_t vstart = sep + 2;
+      if (sep == std::string_view::npos) {
+        sep = t.find(':');
+        vstart = sep + 1;
+      }
+      if (sep == std::string_view::npos) {
+        throw ParseError(file, at(entry, cur.line_number()),
+                         std::string(kReader) + ": expected 'key:<TAB>value' or the table header "
+                                                "'Extend Z-Sense(nm),...', found '" +
+                             std::string(t).substr(0, 60) + "'");
+      }
       apply_header(p, std::string(trim(t.substr(0, sep))), t.substr(vstart), file, entry,
                    cur.line_number());
       continue;

@@ -75,7 +75,6 @@ void apply_meta(Metadata& m, const std::string& key, const nlohmann::json& v) {
   auto number = [&](std::optional<double>& dst) {
     if (v.is_number() && std::isfinite(v.get<double>()) && v.get<double>() > 0.0) dst = v.get<double>();
   };
-  std::optional<double> tmp;
   if (key == "spring constant") {
     number(m.spring_constant_N_per_m);
   } else if (key == "sensitivity") {
