@@ -16,3 +16,6 @@ endfunction()
 
 # One line per binary format (added with each reader).
 afm_add_fuzzer(native)
+afm_add_fuzzer(afm-workshop-map)
+afm_add_fuzzer(chiaro)
+afm_add_fuzzer(afmformats-h5)

@@ -190,3 +190,23 @@ TEST(Afmformats, InspectBothExports) {
   EXPECT_NE(r.out.find("\"points\": 5396"), std::string::npos) << r.out.substr(0, 1500);
   EXPECT_NE(r.out.find("\"points\": 3147"), std::string::npos);
 }
+
+TEST(AfmformatsH5, FuzzRegressionLyingGlobalHeapObjectSize) {
+  // Found by fuzz_afmformats-h5: the global heap object holding the string "0.13.3" was
+  // made to claim 2097158 bytes; libhdf5 1.10 then copied past its 4096-byte collection
+  // (ASan: memcpy-param-overlap in H5HG_read). Rebuilt here from the real file.
+  std::string bytes = slurp(real_file(kH5));
+  const auto gcol = bytes.find("GCOL");
+  ASSERT_EQ(gcol, 2048u);
+  // Collection header 16 bytes; object 1 ("afmformats", 10 bytes) takes 16 + 16; object 2's
+  // size field is 8 bytes into its header.
+  const std::size_t size_at = gcol + 16 + 32 + 8;
+  ASSERT_EQ(bytes[size_at], 6);  // "0.13.3"
+  bytes[size_at + 2] = 0x20;     // 6 -> 0x200006
+  const auto dir = afm::test::temp_dir("afh5-heap");
+  afm::test::write_file(dir / "heap.h5", bytes);
+  const std::string e = parse_error_of(dir / "heap.h5");
+  EXPECT_NE(e.find("corrupt global heap: object 2 claims 2097158 bytes"), std::string::npos) << e;
+  EXPECT_NE(e.find("byte 2104"), std::string::npos) << e;
+  fs::remove_all(dir);
+}

@@ -15,6 +15,7 @@
 // columns. Read with the HDF5 C API from the bytes in memory (core driver, file image).
 #include <algorithm>
 #include <cmath>
+#include <cstdint>
 #include <cstring>
 #include <map>
 #include <exception>
@@ -341,6 +342,60 @@ std::size_t hdf5_signature(std::string_view b) {
   return std::string_view::npos;
 }
 
+/// Little-endian unsigned integer of n bytes (n <= 8).
+std::uint64_t le(std::string_view b, std::size_t at, std::size_t n) {
+  std::uint64_t v = 0;
+  for (std::size_t i = n; i-- > 0;) v = (v << 8) | static_cast<unsigned char>(b[at + i]);
+  return v;
+}
+
+/// libhdf5 1.10 trusts the object sizes inside a global heap collection ("GCOL", where
+/// variable-length strings live) and copies past the collection when one lies (found by
+/// fuzzing: an attribute read then overruns the heap). HDF5 only loads a collection whose
+/// bytes start with "GCOL", so checking every such place in the image, laid out as in the
+/// HDF5 file format spec (III.E), covers every collection it could load.
+void check_global_heaps(std::string_view b, std::size_t superblock, const std::string& file) {
+  std::size_t L = 8;  // "size of lengths" from the superblock
+  if (superblock + 15 <= b.size()) {
+    const auto version = static_cast<unsigned char>(b[superblock + 8]);
+    L = static_cast<unsigned char>(b[version <= 1 ? superblock + 14 : superblock + 10]);
+  }
+  if (L != 2 && L != 4 && L != 8) {
+    FileLocation w;
+    w.byte_offset = superblock;
+    throw ParseError(file, w, fmt::format("{}: superblock: size of lengths is {}, expected 2, 4 or 8", kH5, L));
+  }
+  const std::size_t header = 8 + L, obj_header = 8 + L;
+  for (std::size_t pos = b.find("GCOL"); pos != std::string_view::npos; pos = b.find("GCOL", pos + 1)) {
+    if (pos + header > b.size() || b[pos + 4] != 1) continue;  // not a version-1 collection
+    auto fail = [&](std::size_t at, const std::string& msg) {
+      FileLocation w;
+      w.byte_offset = at;
+      w.entry = fmt::format("global heap at byte {}", pos);
+      throw ParseError(file, w, std::string(kH5) + ": corrupt global heap: " + msg);
+    };
+    const std::uint64_t size = le(b, pos + 8, L);
+    if (size < header || size > b.size() - pos) {
+      fail(pos + 8, fmt::format("the collection claims {} bytes, {} are left in the file", size, b.size() - pos));
+    }
+    const std::size_t end = pos + static_cast<std::size_t>(size);
+    std::size_t p = pos + header;
+    while (p < end) {
+      if (p + obj_header > end) break;  // too small for an object: free space
+      const std::uint64_t index = le(b, p, 2);
+      const std::uint64_t osize = le(b, p + 8, L);
+      if (osize > end - p) {
+        fail(p + 8, fmt::format("object {} claims {} bytes, {} are left in its collection", index, osize, end - p));
+      }
+      const std::uint64_t need = index > 0 ? obj_header + ((osize + 7) / 8) * 8 : osize;
+      if (need < obj_header || need > end - p) {
+        fail(p + 8, fmt::format("object {} of {} bytes does not fit its collection", index, osize));
+      }
+      p += static_cast<std::size_t>(need);
+    }
+  }
+}
+
 /// One HDF5 identifier, closed with its own function.
 class Handle {
  public:
@@ -477,6 +532,7 @@ class H5Reader : public CurveReader {
     QuietErrors quiet;
     const std::size_t off = hdf5_signature(fd_->view());
     if (off == std::string_view::npos) throw ParseError(file, {}, std::string(kH5) + ": no HDF5 signature");
+    check_global_heaps(fd_->view(), off, file);
     Handle fapl(H5Pcreate(H5P_FILE_ACCESS), H5Pclose);
     if (!fapl.valid() || H5Pset_fapl_core(fapl.get(), 1 << 16, 0) < 0 ||
         H5Pset_file_image(fapl.get(), const_cast<char*>(fd_->bytes.data()), fd_->bytes.size()) < 0) {
