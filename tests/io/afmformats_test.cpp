@@ -210,3 +210,19 @@ TEST(AfmformatsH5, FuzzRegressionLyingGlobalHeapObjectSize) {
   EXPECT_NE(e.find("byte 2104"), std::string::npos) << e;
   fs::remove_all(dir);
 }
+
+TEST(AfmformatsH5, FuzzRegressionCorruptAttributeMessage) {
+  // Found by fuzz_afmformats-h5 (minimised to one byte): with byte 188269 set to 0xff,
+  // libhdf5 1.10 dereferences NULL in H5A__close while iterating group /0's attributes
+  // (under ASan; a release build reports a bad attribute message). libhdf5 runs in a child
+  // process, so either way the caller gets a ParseError and survives.
+  std::string bytes = slurp(real_file(kH5));
+  ASSERT_GT(bytes.size(), 188269u);
+  bytes[188269] = static_cast<char>(0xff);
+  const auto dir = afm::test::temp_dir("afh5-attr");
+  afm::test::write_file(dir / "attr.h5", bytes);
+  const std::string e = parse_error_of(dir / "attr.h5");
+  EXPECT_NE(e.find("attr.h5"), std::string::npos) << e;
+  EXPECT_NE(e.find("afmformats HDF5 reader"), std::string::npos) << e;
+  fs::remove_all(dir);
+}

@@ -12,13 +12,23 @@
 // the first data row is glued to the last name ("...<TAB>time-6.77e-10<TAB>...").
 // .h5: root attributes "software" = "afmformats" and "software version"; one group per
 // curve ("0", "1", ...) whose attributes are the metadata and whose 1-D datasets are the
-// columns. Read with the HDF5 C API from the bytes in memory (core driver, file image).
+// columns. Read with the HDF5 C API from the bytes in memory (core driver, file image), in
+// a child process: libhdf5 1.10 crashes on some corrupt files (found by fuzzing), and such
+// a crash must become a ParseError, not take the caller down.
 #include <algorithm>
+#include <chrono>
+#include <cerrno>
 #include <cmath>
 #include <cstdint>
 #include <cstring>
 #include <map>
 #include <exception>
+
+#include <fcntl.h>
+#include <poll.h>
+#include <signal.h>
+#include <sys/wait.h>
+#include <unistd.h>
 
 #include <fmt/format.h>
 #include <hdf5.h>
@@ -525,88 +535,72 @@ std::vector<std::string> attribute_names(hid_t obj, const std::string& file, con
   return names;
 }
 
-class H5Reader : public CurveReader {
- public:
-  H5Reader(std::shared_ptr<const FileData> fd, const ReadOptions& opts) : fd_(std::move(fd)), opts_(opts) {
-    const std::string& file = fd_->display;
-    QuietErrors quiet;
-    const std::size_t off = hdf5_signature(fd_->view());
-    if (off == std::string_view::npos) throw ParseError(file, {}, std::string(kH5) + ": no HDF5 signature");
-    check_global_heaps(fd_->view(), off, file);
-    Handle fapl(H5Pcreate(H5P_FILE_ACCESS), H5Pclose);
-    if (!fapl.valid() || H5Pset_fapl_core(fapl.get(), 1 << 16, 0) < 0 ||
-        H5Pset_file_image(fapl.get(), const_cast<char*>(fd_->bytes.data()), fd_->bytes.size()) < 0) {
-      h5_fail(file, "", "cannot set up the in-memory file");
-    }
-    file_ = Handle(H5Fopen("afm-in-memory.h5", H5F_ACC_RDONLY, fapl.get()), H5Fclose);
-    if (!file_.valid()) h5_fail(file, "", "not a readable HDF5 file (truncated or corrupt?)");
-    const hid_t root = file_.get();
-    std::map<std::string, nlohmann::json> root_attrs;
-    for (const auto& n : attribute_names(root, file, "root attributes"))
-      if (auto v = read_attribute(root, n.c_str(), file, "root attribute '" + n + "'")) root_attrs[n] = *v;
-    auto sw = root_attrs.find("software");
-    if (sw == root_attrs.end() || !sw->second.is_string()) {
-      throw ParseError(file, h5_at("root attributes"),
-                       std::string(kH5) + ": no root attribute 'software'; this HDF5 file is not an afmformats export");
-    }
-    if (sw->second.get<std::string>() != "afmformats") {
-      throw ParseError(file, h5_at("root attribute 'software'"),
-                       std::string(kH5) + ": expected 'afmformats', found '" + sw->second.get<std::string>() + "'");
-    }
-    exporter_ = "afmformats";
-    if (auto v = root_attrs.find("software version"); v != root_attrs.end()) exporter_ += " " + json_text(v->second);
-    // The curve groups: names that are whole numbers, in numeric order.
-    std::vector<std::string> names;
-    hsize_t idx = 0;
-    if (H5Literate(root, H5_INDEX_NAME, H5_ITER_INC, &idx,
-                   [](hid_t, const char* name, const H5L_info_t*, void* out) -> herr_t {
-                     static_cast<std::vector<std::string>*>(out)->emplace_back(name);
-                     return 0;
-                   },
-                   &names) < 0) {
-      h5_fail(file, "root group", "cannot list the groups");
-    }
-    for (const auto& n : names) {
-      if (n.empty() || n.size() > 9 || !std::all_of(n.begin(), n.end(), [](char c) { return c >= '0' && c <= '9'; }))
-        continue;
-      groups_.push_back(n);
-    }
-    std::sort(groups_.begin(), groups_.end(), [](const std::string& a, const std::string& b) {
-      return a.size() != b.size() ? a.size() < b.size() : a < b;
-    });
-    if (groups_.empty()) throw ParseError(file, h5_at("root group"), std::string(kH5) + ": no curve groups ('0', '1', ...)");
+/// Reads everything libafm uses from an afmformats HDF5 image, with libhdf5:
+/// {"exporter": "...", "curves": [{"group": "0", "attrs": {...}, "unread": [...],
+///  "columns": {"force": [...], ...}}]}. Throws ParseError.
+nlohmann::json h5_extract(const FileData& fd) {
+  const std::string& file = fd.display;
+  QuietErrors quiet;
+  Handle fapl(H5Pcreate(H5P_FILE_ACCESS), H5Pclose);
+  if (!fapl.valid() || H5Pset_fapl_core(fapl.get(), 1 << 16, 0) < 0 ||
+      H5Pset_file_image(fapl.get(), const_cast<char*>(fd.bytes.data()), fd.bytes.size()) < 0) {
+    h5_fail(file, "", "cannot set up the in-memory file");
   }
-
-  std::optional<ForceCurve> next() override {
-    if (pos_ >= groups_.size()) return std::nullopt;
-    const std::string name = groups_[pos_++];
-    QuietErrors quiet;
-    ForceCurve c = read_group(name);
-    c.apply(opts_.overrides);
-    return c;
+  Handle h5(H5Fopen("afm-in-memory.h5", H5F_ACC_RDONLY, fapl.get()), H5Fclose);
+  if (!h5.valid()) h5_fail(file, "", "not a readable HDF5 file (truncated or corrupt?)");
+  const hid_t root = h5.get();
+  std::map<std::string, nlohmann::json> root_attrs;
+  for (const auto& n : attribute_names(root, file, "root attributes"))
+    if (auto v = read_attribute(root, n.c_str(), file, "root attribute '" + n + "'")) root_attrs[n] = *v;
+  auto sw = root_attrs.find("software");
+  if (sw == root_attrs.end() || !sw->second.is_string()) {
+    throw ParseError(file, h5_at("root attributes"),
+                     std::string(kH5) + ": no root attribute 'software'; this HDF5 file is not an afmformats export");
   }
-  std::optional<std::size_t> size_hint() const override { return groups_.size(); }
-  bool can_continue() const override { return pos_ < groups_.size(); }
-  std::string format() const override { return "afmformats-h5"; }
-
- private:
-  ForceCurve read_group(const std::string& name) {
-    const std::string& file = fd_->display;
+  if (sw->second.get<std::string>() != "afmformats") {
+    throw ParseError(file, h5_at("root attribute 'software'"),
+                     std::string(kH5) + ": expected 'afmformats', found '" + sw->second.get<std::string>() + "'");
+  }
+  nlohmann::json out;
+  std::string exporter = "afmformats";
+  if (auto v = root_attrs.find("software version"); v != root_attrs.end()) exporter += " " + json_text(v->second);
+  out["exporter"] = exporter;
+  // The curve groups: names that are whole numbers, in numeric order.
+  std::vector<std::string> names, groups;
+  hsize_t idx = 0;
+  if (H5Literate(root, H5_INDEX_NAME, H5_ITER_INC, &idx,
+                 [](hid_t, const char* name, const H5L_info_t*, void* o) -> herr_t {
+                   static_cast<std::vector<std::string>*>(o)->emplace_back(name);
+                   return 0;
+                 },
+                 &names) < 0) {
+    h5_fail(file, "root group", "cannot list the groups");
+  }
+  for (const auto& n : names) {
+    if (n.empty() || n.size() > 9 || !std::all_of(n.begin(), n.end(), [](char c) { return c >= '0' && c <= '9'; }))
+      continue;
+    groups.push_back(n);
+  }
+  std::sort(groups.begin(), groups.end(), [](const std::string& a, const std::string& b) {
+    return a.size() != b.size() ? a.size() < b.size() : a < b;
+  });
+  if (groups.empty()) throw ParseError(file, h5_at("root group"), std::string(kH5) + ": no curve groups ('0', '1', ...)");
+  // Deflate cannot expand more than ~1032:1: no dataset can hold more doubles than that.
+  const std::uint64_t max_values = static_cast<std::uint64_t>(fd.bytes.size()) * 1032u + 4096u;
+  out["curves"] = nlohmann::json::array();
+  for (const auto& name : groups) {
     const std::string what = "group /" + name;
-    Handle g(H5Gopen2(file_.get(), name.c_str(), H5P_DEFAULT), H5Gclose);
+    Handle g(H5Gopen2(root, name.c_str(), H5P_DEFAULT), H5Gclose);
     if (!g.valid()) h5_fail(file, what, "cannot open the group");
-    Metadata meta;
-    meta.format = "afmformats-h5";
-    meta.source_file = file;
+    nlohmann::json cj;
+    cj["group"] = name;
+    cj["attrs"] = nlohmann::json::object();
+    cj["unread"] = nlohmann::json::array();
     for (const auto& n : attribute_names(g.get(), file, what)) {
-      if (auto v = read_attribute(g.get(), n.c_str(), file, what + ", attribute '" + n + "'")) apply_meta(meta, n, *v);
-      else meta.extra[n] = "(attribute type not read)";
+      if (auto v = read_attribute(g.get(), n.c_str(), file, what + ", attribute '" + n + "'")) cj["attrs"][n] = *v;
+      else cj["unread"].push_back(n);
     }
-    finish_meta(meta);
-    meta.extra["exported_by"] = exporter_;
-    Columns data;
-    // Deflate cannot expand more than ~1032:1: no dataset can hold more doubles than that.
-    const std::uint64_t max_values = static_cast<std::uint64_t>(fd_->bytes.size()) * 1032u / 1u + 4096u;
+    cj["columns"] = nlohmann::json::object();
     for (const auto& k : kColumns) {
       if (k.col == Col::tip_position) continue;
       const std::string dname(k.name);
@@ -632,17 +626,189 @@ class H5Reader : public CurveReader {
       if (dims[0] > max_values) {
         throw ParseError(file, h5_at(dwhat),
                          fmt::format("{}: the dataset claims {} values, more than a {}-byte file can hold", kH5,
-                                     dims[0], fd_->bytes.size()));
+                                     dims[0], fd.bytes.size()));
       }
-      std::vector<double>& v = data.of(k.col);
-      v.resize(static_cast<std::size_t>(dims[0]));
+      std::vector<double> v(static_cast<std::size_t>(dims[0]));
       if (!v.empty() && H5Dread(d.get(), H5T_NATIVE_DOUBLE, H5S_ALL, H5S_ALL, H5P_DEFAULT, v.data()) < 0) {
         h5_fail(file, dwhat, "cannot read the data (truncated or corrupt?)");
       }
-      for (std::size_t i = 0; i < v.size(); ++i) {
-        if (!std::isfinite(v[i])) {
-          FileLocation w = h5_at(dwhat + fmt::format(", index {}", i));
-          throw ParseError(file, w, std::string(kH5) + ": non-finite value (NaN and infinity are not accepted)");
+      cj["columns"][dname] = std::move(v);
+    }
+    out["curves"].push_back(std::move(cj));
+  }
+  return out;
+}
+
+nlohmann::json error_json(const ParseError& e) {
+  nlohmann::json j;
+  j["message"] = e.message();
+  j["entry"] = e.where().entry;
+  if (e.where().byte_offset) j["byte_offset"] = *e.where().byte_offset;
+  return j;
+}
+
+/// Runs h5_extract in a child process and returns its reply. libhdf5 1.10 is not robust
+/// against corrupt files (fuzzing found a heap overrun and a NULL dereference inside it),
+/// so a crash, hang or runaway allocation in it must not take the caller down: the child
+/// dies instead, and the caller gets a ParseError. The reply travels as CBOR over a pipe.
+nlohmann::json h5_extract_isolated(const FileData& fd) {
+  const std::string& file = fd.display;
+  int fds[2];
+  if (pipe2(fds, O_CLOEXEC) != 0) throw ParseError(file, {}, std::string(kH5) + ": cannot create a pipe");
+  const pid_t pid = fork();
+  if (pid < 0) {
+    close(fds[0]);
+    close(fds[1]);
+    throw ParseError(file, {}, std::string(kH5) + ": cannot start the reading process");
+  }
+  if (pid == 0) {  // the child: read, reply, _exit (no destructors, no atexit handlers)
+    close(fds[0]);
+    nlohmann::json reply;
+    try {
+      reply["ok"] = h5_extract(fd);
+    } catch (const ParseError& e) {
+      reply["error"] = error_json(e);
+    } catch (const std::exception& e) {
+      reply["error"] = {{"message", std::string(kH5) + ": " + e.what()}, {"entry", ""}};
+    }
+    std::vector<std::uint8_t> bytes;
+    try {
+      bytes = nlohmann::json::to_cbor(reply);
+    } catch (...) {
+      _exit(3);
+    }
+    const std::uint8_t* p = bytes.data();
+    std::size_t left = bytes.size();
+    while (left > 0) {
+      const ssize_t n = write(fds[1], p, left);
+      if (n <= 0) {
+        if (n < 0 && errno == EINTR) continue;
+        _exit(4);
+      }
+      p += n;
+      left -= static_cast<std::size_t>(n);
+    }
+    _exit(0);
+  }
+  close(fds[1]);
+  // The reply cannot be larger than the data the file can hold (9 CBOR bytes per value).
+  const std::uint64_t max_reply = static_cast<std::uint64_t>(fd.bytes.size()) * 1032u * 10u + (1u << 20);
+  // A generous deadline: 20 s plus 10 s per MB of file.
+  const auto deadline = std::chrono::steady_clock::now() + std::chrono::seconds(20) +
+                        std::chrono::seconds(10 * (fd.bytes.size() >> 20));
+  std::vector<std::uint8_t> reply;
+  std::string failure;
+  std::uint8_t buf[1 << 16];
+  while (true) {
+    const auto left = std::chrono::duration_cast<std::chrono::milliseconds>(deadline - std::chrono::steady_clock::now());
+    if (left.count() <= 0) {
+      failure = "libhdf5 did not finish reading the file in time (corrupt file?)";
+      break;
+    }
+    pollfd pfd{fds[0], POLLIN, 0};
+    const int r = poll(&pfd, 1, static_cast<int>(std::min<long long>(left.count(), 1000)));
+    if (r < 0 && errno == EINTR) continue;
+    if (r < 0) {
+      failure = "cannot wait for the reading process";
+      break;
+    }
+    if (r == 0) continue;
+    const ssize_t n = read(fds[0], buf, sizeof buf);
+    if (n < 0 && errno == EINTR) continue;
+    if (n <= 0) break;  // EOF: the child is done (or died)
+    reply.insert(reply.end(), buf, buf + n);
+    if (reply.size() > max_reply) {
+      failure = "the reading process replied more than the file can hold";
+      break;
+    }
+  }
+  close(fds[0]);
+  if (!failure.empty()) kill(pid, SIGKILL);
+  int status = 0;
+  while (waitpid(pid, &status, 0) < 0 && errno == EINTR) {
+  }
+  if (!failure.empty()) throw ParseError(file, {}, std::string(kH5) + ": " + failure);
+  if (WIFSIGNALED(status)) {
+    throw ParseError(file, {},
+                     fmt::format("{}: libhdf5 crashed on this file (signal {}): it is corrupt", kH5, WTERMSIG(status)));
+  }
+  if (!WIFEXITED(status) || WEXITSTATUS(status) != 0) {
+    throw ParseError(file, {},
+                     fmt::format("{}: libhdf5 failed on this file (the reading process exited with status {}): "
+                                 "it is corrupt",
+                                 kH5, WIFEXITED(status) ? WEXITSTATUS(status) : -1));
+  }
+  nlohmann::json j;
+  try {
+    j = nlohmann::json::from_cbor(reply);
+  } catch (const nlohmann::json::exception& e) {
+    throw ParseError(file, {}, std::string(kH5) + ": garbled reply from the reading process (" + e.what() + ")");
+  }
+  if (j.contains("error")) {
+    const auto& e = j["error"];
+    FileLocation w;
+    if (e.contains("entry") && e["entry"].is_string()) w.entry = e["entry"].get<std::string>();
+    if (e.contains("byte_offset") && e["byte_offset"].is_number_unsigned()) w.byte_offset = e["byte_offset"].get<std::uint64_t>();
+    throw ParseError(file, w, e.value("message", std::string(kH5) + ": unknown error"));
+  }
+  if (!j.contains("ok") || !j["ok"].is_object()) throw ParseError(file, {}, std::string(kH5) + ": empty reply from the reading process");
+  return std::move(j["ok"]);
+}
+
+class H5Reader : public CurveReader {
+ public:
+  H5Reader(std::shared_ptr<const FileData> fd, const ReadOptions& opts) : fd_(std::move(fd)), opts_(opts) {
+    const std::string& file = fd_->display;
+    const std::size_t off = hdf5_signature(fd_->view());
+    if (off == std::string_view::npos) throw ParseError(file, {}, std::string(kH5) + ": no HDF5 signature");
+    check_global_heaps(fd_->view(), off, file);
+    data_ = h5_extract_isolated(*fd_);
+    exporter_ = data_.value("exporter", std::string("afmformats"));
+    if (!data_.contains("curves") || !data_["curves"].is_array()) {
+      throw ParseError(file, {}, std::string(kH5) + ": no curves in the reply");
+    }
+  }
+
+  std::optional<ForceCurve> next() override {
+    const auto& curves = data_["curves"];
+    if (pos_ >= curves.size()) return std::nullopt;
+    const nlohmann::json& cj = curves[pos_++];
+    ForceCurve c = build(cj);
+    c.apply(opts_.overrides);
+    return c;
+  }
+  std::optional<std::size_t> size_hint() const override { return data_["curves"].size(); }
+  bool can_continue() const override { return pos_ < data_["curves"].size(); }
+  std::string format() const override { return "afmformats-h5"; }
+
+ private:
+  ForceCurve build(const nlohmann::json& cj) const {
+    const std::string& file = fd_->display;
+    const std::string what = "group /" + cj.value("group", std::string("?"));
+    Metadata meta;
+    meta.format = "afmformats-h5";
+    meta.source_file = file;
+    if (cj.contains("attrs") && cj["attrs"].is_object())
+      for (auto it = cj["attrs"].begin(); it != cj["attrs"].end(); ++it) apply_meta(meta, it.key(), it.value());
+    if (cj.contains("unread") && cj["unread"].is_array())
+      for (const auto& n : cj["unread"])
+        if (n.is_string()) meta.extra[n.get<std::string>()] = "(attribute type not read)";
+    finish_meta(meta);
+    meta.extra["exported_by"] = exporter_;
+    Columns data;
+    if (cj.contains("columns") && cj["columns"].is_object()) {
+      for (auto it = cj["columns"].begin(); it != cj["columns"].end(); ++it) {
+        const KnownColumn* k = known_column(it.key());
+        if (k == nullptr || k->col == Col::tip_position || !it.value().is_array()) continue;
+        std::vector<double>& v = data.of(k->col);
+        v.reserve(it.value().size());
+        for (const auto& x : it.value()) {
+          const double d = x.is_number() ? x.get<double>() : std::nan("");
+          if (!std::isfinite(d)) {
+            throw ParseError(file, h5_at(fmt::format("{}, dataset '{}', index {}", what, it.key(), v.size())),
+                             std::string(kH5) + ": non-finite value (NaN and infinity are not accepted)");
+          }
+          v.push_back(d);
         }
       }
     }
@@ -651,9 +817,8 @@ class H5Reader : public CurveReader {
 
   std::shared_ptr<const FileData> fd_;
   ReadOptions opts_;
-  Handle file_;
+  nlohmann::json data_;
   std::string exporter_;
-  std::vector<std::string> groups_;
   std::size_t pos_ = 0;
 };
 
