@@ -54,7 +54,7 @@ TEST(AfmformatsH5, Oracles) {
   EXPECT_DOUBLE_EQ(*c.meta.deflection_sensitivity_m_per_V, kSens);
   // The h5 holds the whole curve: 7796 points (its "point count" attribute says the same).
   EXPECT_EQ(c.total_points(), 7796u);
-  EXPECT_EQ(c.meta.extra.at("point count"), "7796");
+  EXPECT_EQ(c.meta.extra.at("afmformats.point count"), "7796");
   ASSERT_EQ(c.segments.size(), 2u);
   EXPECT_EQ(c.segments[0].kind, afm::SegmentKind::approach);
   EXPECT_EQ(c.segments[1].kind, afm::SegmentKind::retract);
@@ -70,6 +70,7 @@ TEST(AfmformatsH5, Oracles) {
   EXPECT_EQ(c.meta.extra.at("exported_by"), "afmformats 0.13.3");
   EXPECT_DOUBLE_EQ(*c.meta.velocity_m_per_s, 1.111934766493699e-05);
   EXPECT_DOUBLE_EQ(*c.meta.retract_velocity_m_per_s, 2.4999999999999998e-05);
+  EXPECT_EQ(c.meta.extra.at("afmformats.imaging mode"), "force-distance");
   // A new spring constant rescales the stored forces.
   afm::io::ReadOptions o;
   o.overrides.spring_constant_N_per_m = 2 * kK;
@@ -178,6 +179,19 @@ TEST(AfmformatsH5, CorruptFilesGiveParseErrors) {
     const std::string e = parse_error_of(path);
     EXPECT_NE(e.find("not an afmformats export"), std::string::npos) << e;
   }
+  fs::remove_all(dir);
+}
+
+TEST(Afmformats, ConvertToNativeAndBack) {
+  const auto dir = afm::test::temp_dir("af-conv");
+  const auto out = dir / "h5.csv";
+  const auto r = afm::test::run_afm("convert '" + real_file(kH5).string() + "' -o '" + out.string() + "'");
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  const auto back = afm::io::read_all(out)[0];
+  EXPECT_NEAR(*back.meta.spring_constant_N_per_m, kK, 1e-9 * kK);
+  EXPECT_NEAR(*back.meta.deflection_sensitivity_m_per_V, kSens, 1e-9 * kSens);
+  EXPECT_EQ(back.total_points(), 7796u);
+  EXPECT_NEAR(flat(back, &afm::Segment::deflection)[2000], -7.038311459845539e-10, 1e-9 * 7.04e-10);
   fs::remove_all(dir);
 }
 

@@ -113,12 +113,14 @@ void apply_meta(Metadata& m, const std::string& key, const nlohmann::json& v) {
     if (key == "grid shape x") m.grid->nx = n;
     if (key == "grid shape y") m.grid->ny = n;
   }
-  m.extra[key] = json_text(v);
+  // Prefixed, so that afmformats' names ("sensitivity", "date") never collide with the
+  // native format's keys when the curve is written out again.
+  m.extra["afmformats." + key] = json_text(v);
 }
 
 void finish_meta(Metadata& m) {
   auto get = [&](const char* k) {
-    auto it = m.extra.find(k);
+    auto it = m.extra.find(std::string("afmformats.") + k);
     return it == m.extra.end() ? std::string() : it->second;
   };
   const std::string sw = get("software"), ver = get("software version");
