@@ -24,6 +24,12 @@ const std::vector<Format>& registry() {
       {"ibw", "Asylum Research Igor binary wave v5 (.ibw), also per-point force-map export folders", probe_ibw, open_ibw},
       {"nanoscope", "Bruker/Veeco NanoScope force file (.spm, .000): single curves and force volumes", probe_nanoscope, open_nanoscope},
       {"park-tiff", "Park Systems TIFF with spectroscopy (tags 50438/50439)", probe_park_tiff, open_park_tiff},
+      {"afm-workshop", "AFM Workshop force-distance CSV", probe_afm_workshop, open_afm_workshop},
+      {"afm-workshop-map", "AFM Workshop mapping zip (one CSV per point)", probe_afm_workshop_map, open_afm_workshop_map},
+      {"ntmdt-text", "NT-MDT Nova text export (3 columns, decimal commas)", probe_ntmdt_text, open_ntmdt_text},
+      {"chiaro", "Optics11 Chiaro indentation text (or a zip of it)", probe_chiaro, open_chiaro},
+      {"afmformats-tab", "afmformats .tab export", probe_afmformats_tab, open_afmformats_tab},
+      {"afmformats-h5", "afmformats HDF5 export", probe_afmformats_h5, open_afmformats_h5},
   };
   return formats;
 }

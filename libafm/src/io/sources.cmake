@@ -8,4 +8,8 @@ list(APPEND AFM_SOURCES
   src/io/ibw.cpp
   src/io/nanoscope.cpp
   src/io/park_tiff.cpp
+  src/io/afm_workshop.cpp
+  src/io/ntmdt.cpp
+  src/io/chiaro.cpp
+  src/io/afmformats.cpp
 )
