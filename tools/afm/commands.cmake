@@ -1,4 +1,5 @@
 list(APPEND AFM_TOOL_SOURCES
   afm/inspect_cmd.cpp
   afm/convert_cmd.cpp
+  afm/friction_cmd.cpp
 )

@@ -9,5 +9,6 @@ namespace afm::cli {
 
 void setup_inspect(CLI::App& app);
 void setup_convert(CLI::App& app);
+void setup_friction(CLI::App& app);
 
 }  // namespace afm::cli

@@ -16,6 +16,7 @@ int main(int argc, char** argv) {
 
   setup_inspect(app);
   setup_convert(app);
+  setup_friction(app);
 
   try {
     app.parse(argc, argv);
