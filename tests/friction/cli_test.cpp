@@ -1,0 +1,137 @@
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <fstream>
+
+#include <nlohmann/json.hpp>
+
+#include "afm/friction.hpp"
+#include "test_support.hpp"
+
+namespace {
+
+std::string data(const char* f) {
+  return "'" + (afm::test::source_dir() / "data" / "friction" / f).string() + "'";
+}
+
+const char* kHeader =
+    "# afm-friction-setpoint: 1\n"
+    "# spring_constant: 0.31 N/m\n"
+    "# cantilever_length: 200 um\n"
+    "# tip_height: 12 um\n"
+    "# cantilever_angle: 12 deg\n"
+    "# z_sensitivity: 18.5 nm/V\n"
+    "setpoint_V,H0_V,dH1_V,dH2_V\n";
+
+}  // namespace
+
+TEST(FrictionCli, SetpointJsonHasTheDocumentedKeys) {
+  const auto r = afm::test::run_afm("friction setpoint " + data("pc_pc_dry_air.csv") + " --json");
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  const auto j = nlohmann::json::parse(r.out);
+  for (const char* k : {"mu", "u95", "linear_range", "slope_N0", "slope_dN", "geometry_factor", "points_used",
+                        "points_excluded"}) {
+    EXPECT_TRUE(j.contains(k)) << k;
+  }
+  // Same numbers as the library on the same file.
+  const auto lib = afm::friction::analyze_setpoints(afm::friction::read_setpoint_series(
+      afm::test::source_dir() / "data" / "friction" / "pc_pc_dry_air.csv"));
+  EXPECT_DOUBLE_EQ(j["mu"].get<double>(), lib.mu);
+  EXPECT_DOUBLE_EQ(j["u95"].get<double>(), lib.u95);
+  EXPECT_LE(std::fabs(j["mu"].get<double>() - 0.028), j["u95"].get<double>());
+  EXPECT_NEAR(j["geometry_factor"].get<double>(), 1.8344816, 1e-6);
+  EXPECT_NEAR(j["linear_range"][1].get<double>(), 1.05, 1e-12);
+  EXPECT_EQ(j["points_used"].get<int>() + j["points_excluded"].get<int>(), 65);
+  EXPECT_EQ(j["probe"], "PC");
+  EXPECT_EQ(j["environment"], "dry_air");
+}
+
+TEST(FrictionCli, SetpointTextOutput) {
+  const auto r = afm::test::run_afm("friction setpoint " + data("cfa_cfa_dry_air.csv"));
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  EXPECT_NE(r.out.find("pair CFA/CFA in dry_air"), std::string::npos) << r.out;
+  EXPECT_NE(r.out.find("adhesion-regime set-points (V): -0.15, -0.05"), std::string::npos) << r.out;
+  EXPECT_NE(r.out.find("geometry factor L/(2l) = 1.8345"), std::string::npos) << r.out;
+}
+
+TEST(FrictionCli, BadInputMessagesAndExitCodes) {
+  auto dir = afm::test::temp_dir("friction-cli");
+  struct Case {
+    const char* name;
+    std::string text;
+    std::string message;
+  };
+  const std::vector<Case> cases = {
+      {"two.csv", std::string(kHeader) + "0.1,0.1,0.001,0.001\n0.2,0.2,0.002,0.002\n",
+       ": friction setpoint: need at least 3 distinct set-points for the regressions, found 2 (2 readings)\n"},
+      {"adh.csv", std::string(kHeader) + "-0.3,-0.3,0.001,0.001\n-0.2,-0.2,0.001,0.001\n-0.1,-0.1,0.002,0.002\n",
+       ": friction setpoint: all 3 set-points are in the adhesion regime (normal load N0 = k H0 <= 0 at every "
+       "set-point); the method needs set-points with a positive load\n"},
+      {"theta.csv",
+       "# afm-friction-setpoint: 1\n# spring_constant: 0.31 N/m\n# cantilever_length: 200 um\n# tip_height: 12 um\n"
+       "# cantilever_angle: 95 deg\n# z_sensitivity: 18.5 nm/V\nsetpoint_V,H0_V,dH1_V,dH2_V\n0.1,0.1,0.001,0.001\n",
+       ": metadata key 'cantilever_angle', line 5: cantilever angle 95 deg is out of range; expected 0 deg <= "
+       "theta < 90 deg\n"},
+      {"k0.csv",
+       "# afm-friction-setpoint: 1\n# spring_constant: 0 N/m\n# cantilever_length: 200 um\n# tip_height: 12 um\n"
+       "# cantilever_angle: 12 deg\n# z_sensitivity: 18.5 nm/V\nsetpoint_V,H0_V,dH1_V,dH2_V\n0.1,0.1,0.001,0.001\n",
+       ": metadata key 'spring_constant', line 2: expected a spring constant k > 0, found 0 N/m\n"},
+  };
+  for (const auto& c : cases) {
+    const auto p = dir / c.name;
+    afm::test::write_file(p, c.text);
+    const auto r = afm::test::run_afm("friction setpoint '" + p.string() + "'");
+    EXPECT_EQ(r.exit_code, 2) << c.name;
+    std::string expected = "afm: ";
+    expected += p.string();
+    expected += c.message;
+    EXPECT_EQ(r.err, expected) << c.name;
+  }
+  // One good and one bad file: partial batch.
+  const auto r = afm::test::run_afm("friction setpoint " + data("pc_pc_dry_air.csv") + " '" +
+                                    (dir / "two.csv").string() + "' --json");
+  EXPECT_EQ(r.exit_code, 3);
+  const auto j = nlohmann::json::parse(r.out);
+  EXPECT_EQ(j["results"].size(), 1u);
+  EXPECT_EQ(j["errors"].size(), 1u);
+  // Usage errors: bad --linear-range, missing file argument.
+  EXPECT_EQ(afm::test::run_afm("friction setpoint " + data("pc_pc_dry_air.csv") + " --linear-range 1,0").exit_code, 1);
+  EXPECT_EQ(afm::test::run_afm("friction setpoint").exit_code, 1);
+  std::filesystem::remove_all(dir);
+}
+
+TEST(FrictionCli, TableFromSeriesAndThesisCsv) {
+  auto r = afm::test::run_afm("friction table --input " + data("pc_pc_dry_air.csv") + " " + data("cfa_cfa_dry_air.csv") +
+                              " --format csv --digits 4");
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  EXPECT_EQ(r.out.substr(0, 26), "pair,dry_air,dry_air_u95\nP") << r.out;
+  r = afm::test::run_afm("friction table --input " + data("table_a2_friction_particle_pairs.csv") + " --format json");
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  const auto j = nlohmann::json::parse(r.out);
+  EXPECT_DOUBLE_EQ(j["rows"][1]["pH8"]["mu"].get<double>(), 0.054);  // PC/GGBFS pH 8
+  EXPECT_EQ(afm::test::run_afm("friction table --input " + data("pc_pc_dry_air.csv") + " --format rtf").exit_code, 1);
+}
+
+TEST(FrictionCli, MacroCompareLoadAndGenerate) {
+  auto r = afm::test::run_afm("friction macro " + data("shear_pc100.csv") + " --json");
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  auto j = nlohmann::json::parse(r.out);
+  EXPECT_LE(std::fabs(j["mu"].get<double>() - 0.75), j["u95"].get<double>());
+  r = afm::test::run_afm("friction compare --micro " + data("table_a2_friction_particle_pairs.csv") + " --macro " +
+                         data("table_b7_macro_friction.csv") + " --alias FA=CFA --materials PC,GGBFS,CFA --json");
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  j = nlohmann::json::parse(r.out);
+  EXPECT_DOUBLE_EQ(j["micro_range"][0].get<double>(), 0.020);
+  EXPECT_DOUBLE_EQ(j["micro_range"][1].get<double>(), 0.059);
+  EXPECT_GT(j["orders_of_magnitude"].get<double>(), 1.0);
+  r = afm::test::run_afm("friction load " + data("load_jkr.csv") + " --pulloff 10nN --pulloff-u95 0.5nN --json");
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  j = nlohmann::json::parse(r.out);
+  EXPECT_EQ(j["preferred_aic"], "jkr");
+  // The generator reproduces the shipped file byte for byte.
+  r = afm::test::run_afm("friction generate setpoint --mu 0.028 --seed 1 --probe PC --sample PC --environment dry_air");
+  ASSERT_EQ(r.exit_code, 0);
+  std::ifstream f(afm::test::source_dir() / "data" / "friction" / "pc_pc_dry_air.csv", std::ios::binary);
+  const std::string shipped((std::istreambuf_iterator<char>(f)), std::istreambuf_iterator<char>());
+  EXPECT_EQ(r.out, shipped);
+}

@@ -1,0 +1,5 @@
+afm_add_test(NAME test_friction_setpoint SOURCES friction/setpoint_test.cpp)
+afm_add_test(NAME test_friction_loop SOURCES friction/loop_test.cpp)
+afm_add_test(NAME test_friction_load_fit SOURCES friction/load_fit_test.cpp)
+afm_add_test(NAME test_friction_tables SOURCES friction/tables_test.cpp)
+afm_add_test(NAME test_friction_cli SOURCES friction/cli_test.cpp)
