@@ -11,7 +11,10 @@
 namespace {
 
 std::string data(const char* f) {
-  return "'" + (afm::test::source_dir() / "data" / "friction" / f).string() + "'";
+  std::string s = "'";
+  s += (afm::test::source_dir() / "data" / "friction" / f).string();
+  s += "'";
+  return s;
 }
 
 const char* kHeader =

@@ -192,6 +192,8 @@ int run_setpoint(const SetpointCmd& o) {
 
 struct LoopCmd {
   std::vector<std::string> files;
+  std::string nid, channel = "Friction force";
+  std::size_t line = 0;
   std::string calibration;
   double edge = 0.1;
   bool json = false;
@@ -218,9 +220,13 @@ int run_loop(const LoopCmd& o) {
   std::vector<FileError> errors;
   nlohmann::json results = nlohmann::json::array();
   std::size_t ok = 0;
-  for (const auto& file : o.files) {
+  std::vector<std::string> inputs = o.files;
+  if (!o.nid.empty()) inputs.push_back(o.nid);
+  if (inputs.empty()) throw InvalidArgument("afm friction loop: give line-scan files or --nid FILE");
+  for (const auto& file : inputs) {
     try {
-      const auto r = fr::analyze_loop(fr::read_line_scan(file), lo);
+      const bool nid = !o.nid.empty() && &file == &inputs.back();
+      const auto r = fr::analyze_loop(nid ? fr::read_nid_lateral_line(file, o.line, o.channel) : fr::read_line_scan(file), lo);
       if (o.json) {
         auto j = loop_json(r);
         j["file"] = file;
@@ -237,7 +243,7 @@ int run_loop(const LoopCmd& o) {
       errors.push_back({file, e.what()});
     }
   }
-  if (o.json) std::cout << (o.files.size() == 1 && ok == 1 ? results[0] : nlohmann::json{{"results", results}, {"errors", errors_json(errors)}}).dump(2) << "\n";
+  if (o.json) std::cout << (inputs.size() == 1 && ok == 1 ? results[0] : nlohmann::json{{"results", results}, {"errors", errors_json(errors)}}).dump(2) << "\n";
   report_errors(errors);
   return batch_exit_code(ok, errors);
 }
@@ -590,7 +596,10 @@ void setup_friction(CLI::App& app) {
   {
     auto o = std::make_shared<LoopCmd>();
     auto* sub = fr_app->add_subcommand("loop", "Friction from trace/retrace line scans (half the loop width)");
-    sub->add_option("files", o->files, "Line scans: [position,] trace, retrace columns")->required();
+    sub->add_option("files", o->files, "Line scans: [position,] trace, retrace columns");
+    sub->add_option("--nid", o->nid, "Nanosurf NID lateral-force image: use one line of its forward/backward frames");
+    sub->add_option("--line", o->line, "Line of the NID image (0-based, default 0)");
+    sub->add_option("--channel", o->channel, "NID channel name (default 'Friction force')");
     sub->add_option("--calibration", o->calibration, "Lateral calibration factor with unit, e.g. 25nN/V");
     sub->add_option("--edge-fraction", o->edge, "Fraction of the line dropped at each end (default 0.1)");
     sub->add_flag("--json", o->json, "JSON output");

@@ -220,6 +220,12 @@ struct LineScan {
 LineScan read_line_scan(const std::filesystem::path& path);
 LineScan parse_line_scan(std::string_view text, const std::string& file);
 
+/// One line of a Nanosurf NID lateral-force image: the forward (Gr0) and backward (Gr1)
+/// frames of `channel` as trace and retrace (line 0-based). Minimal reader: signed
+/// little-endian 16/32-bit frames; sizes checked against the file size.
+LineScan read_nid_lateral_line(const std::filesystem::path& path, std::size_t line,
+                               const std::string& channel = "Friction force");
+
 struct LoopOptions {
   double edge_fraction = 0.1;  ///< fraction dropped at each end (turn-around, static friction)
   std::optional<double> calibration_N_per_V;  ///< lateral calibration factor alpha

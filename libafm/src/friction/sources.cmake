@@ -6,4 +6,5 @@ list(APPEND AFM_SOURCES
   src/friction/loop.cpp
   src/friction/load_fit.cpp
   src/friction/tables.cpp
+  src/friction/nid_lateral.cpp
 )
