@@ -100,6 +100,12 @@ TEST(FrictionCli, BadInputMessagesAndExitCodes) {
   // Usage errors: bad --linear-range, missing file argument.
   EXPECT_EQ(afm::test::run_afm("friction setpoint " + data("pc_pc_dry_air.csv") + " --linear-range 1,0").exit_code, 1);
   EXPECT_EQ(afm::test::run_afm("friction setpoint").exit_code, 1);
+  const auto bad_angle = afm::test::run_afm("friction setpoint " + data("pc_pc_dry_air.csv") + " --cantilever-angle 90deg");
+  EXPECT_EQ(bad_angle.exit_code, 1);
+  EXPECT_EQ(bad_angle.err, "afm: --cantilever-angle: 90 deg is out of range; expected 0 deg <= theta < 90 deg\n");
+  const auto zero_k = afm::test::run_afm("friction setpoint " + data("pc_pc_dry_air.csv") + " --spring-constant 0N/m");
+  EXPECT_EQ(zero_k.exit_code, 1);
+  EXPECT_EQ(zero_k.err, "afm: --spring-constant: expected k > 0, found 0 N/m\n");
   std::filesystem::remove_all(dir);
 }
 

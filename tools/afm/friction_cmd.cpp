@@ -158,6 +158,12 @@ int run_setpoint(const SetpointCmd& o) {
   so.lack_of_fit_alpha = o.alpha;
   so.validate();
   const auto ro = o.read_options();
+  // Flag values are usage errors (exit 1), checked once before any file is read.
+  if (ro.spring_constant_N_per_m && !(*ro.spring_constant_N_per_m > 0.0))
+    throw InvalidArgument(fmt::format("--spring-constant: expected k > 0, found {:g} N/m", *ro.spring_constant_N_per_m));
+  if (ro.cantilever_angle_rad && !(*ro.cantilever_angle_rad >= 0.0 && *ro.cantilever_angle_rad < 90.0 * units::deg))
+    throw InvalidArgument(fmt::format("--cantilever-angle: {:g} deg is out of range; expected 0 deg <= theta < 90 deg",
+                                      *ro.cantilever_angle_rad / units::deg));
   std::vector<FileError> errors;
   nlohmann::json results = nlohmann::json::array();
   std::size_t ok = 0;
