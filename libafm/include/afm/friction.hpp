@@ -176,8 +176,8 @@ struct SetpointGeneratorOptions {
   std::size_t setpoints = 13, readings_per_setpoint = 5;
   double deflection_per_setpoint = 0.95;  ///< H0 / setpoint
   double adhesion_V = 0.1;       ///< pull-off, as deflection (V): contact holds for H0 > -this
-  double nonlinear_span_V = 0.35;  ///< width above pull-off of the nonlinear (steeper) rise
-  double nonlinear_excess = 1.5;   ///< E0 / (mu span): height of the nonlinear rise
+  double nonlinear_span_V = 0.3;   ///< width above pull-off of the nonlinear (steeper) rise
+  double nonlinear_excess = 3.0;   ///< E0 / (mu span): height of the nonlinear rise
   double H0_noise_V = 0.002;
   double dH_noise_V = 0.0004;    ///< per dH1 and dH2 reading
   std::string probe = "PC", sample = "PC", environment = "air";
