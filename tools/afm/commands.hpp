@@ -20,5 +20,6 @@ void setup_asperity(CLI::App& app);
 void setup_tip_radius(CLI::App& app);
 void setup_table(CLI::App& app);
 void setup_reproduce(CLI::App& app);
+void setup_friction(CLI::App& app);
 
 }  // namespace afm::cli

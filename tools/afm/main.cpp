@@ -27,6 +27,7 @@ int main(int argc, char** argv) {
   setup_tip_radius(app);
   setup_table(app);
   setup_reproduce(app);
+  setup_friction(app);
 
   try {
     app.parse(argc, argv);
