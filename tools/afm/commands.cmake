@@ -3,4 +3,5 @@ list(APPEND AFM_TOOL_SOURCES
   afm/convert_cmd.cpp
   afm/plot_cmd.cpp
   afm/report_cmd.cpp
+  afm/diagnose_cmd.cpp
 )

@@ -11,5 +11,6 @@ void setup_inspect(CLI::App& app);
 void setup_convert(CLI::App& app);
 void setup_plot(CLI::App& app);
 void setup_report(CLI::App& app);
+void setup_diagnose(CLI::App& app);
 
 }  // namespace afm::cli

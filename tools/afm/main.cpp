@@ -18,6 +18,7 @@ int main(int argc, char** argv) {
   setup_convert(app);
   setup_plot(app);
   setup_report(app);
+  setup_diagnose(app);
 
   try {
     app.parse(argc, argv);

@@ -1,0 +1,108 @@
+// Discrepancy diagnosis: where a simulated force curve and a measured one disagree, which
+// physical effect the model is missing, and how much adding it shrinks the gap.
+//
+// 1. Base model: the measured curve's metadata (k, R, the known Hamaker constant, D0,
+//    environment, speed) drive the quasi-static simulator (afm/simulate.hpp) with the
+//    plain model (smooth sphere, vdW cohesion, rigid contact). The Hamaker constant stays
+//    fixed unless Options::fit_hamaker (it would otherwise absorb every adhesion effect).
+// 2. Compare: the model is aligned to the measurement by a fitted piezo shift and
+//    deflection offset (nuisance parameters of every fit); the residual is split into the
+//    regions below. Gap = RMS force residual (nN), over the curve and per region, and the
+//    pull-off error (%).
+// 3. Candidates: each effect has parameters with physical bounds; each is fitted added to
+//    the current model (coarse grid, bounded Nelder-Mead, Levenberg-Marquardt polish with
+//    Ceres), with 95 % profile-likelihood intervals (robust to the curve's jumps).
+// 4. Choose: the candidate that lowers BIC most, by more than Options::min_delta_bic, and
+//    shrinks the residual in the region where it sat; repeat until none passes.
+#pragma once
+
+#include <array>
+#include <cstddef>
+#include <map>
+#include <span>
+#include <string>
+#include <vector>
+
+#include "afm/curve.hpp"
+#include "afm/simulate.hpp"
+
+namespace afm::diagnose {
+
+enum class Region { approach_far, approach_near, contact, retract_adhesive, pulloff, retract_far };
+inline constexpr std::size_t kRegionCount = 6;
+/// "approach_far", "approach_near", "contact", "retract_adhesive", "pulloff", "retract_far".
+const char* to_string(Region r);
+
+/// Every candidate effect, in the order they are tried.
+const std::vector<std::string>& all_candidates();
+
+struct Gap {
+  double rms_nN = 0.0;                                ///< over the whole curve
+  std::array<double, kRegionCount> region_rms_nN{};   ///< per region (0 where empty)
+  std::array<std::size_t, kRegionCount> region_points{};
+  double pulloff_error_pct = 0.0;                     ///< (model - measured) / measured
+};
+
+struct Parameter {
+  std::string name;  ///< e.g. "fraction", "debye_length_m"
+  double value = 0.0;
+  double u95 = 0.0;  ///< half-width of the 95 % profile interval [low95, high95]
+  double low95 = 0.0, high95 = 0.0;  ///< 95 % profile-likelihood interval (may be asymmetric)
+  double lower = 0.0, upper = 0.0;
+  bool at_bound = false;
+};
+
+struct Step {
+  std::string effect;
+  std::vector<Parameter> parameters;
+  double delta_bic = 0.0;     ///< BIC(after) - BIC(before), negative = better
+  Gap gap_after;
+  Region region = Region::approach_far;  ///< where the residual sat before this step
+  std::string signature;                 ///< what pointed to the effect
+};
+
+struct Options {
+  std::vector<std::string> candidates;  ///< empty: all_candidates() that suit the environment
+  bool fit_hamaker = false;
+  double min_delta_bic = 10.0;
+  std::size_t max_steps = 4;
+  double near_field_m = 30e-9;          ///< approach near field before the contact point
+  std::size_t grid_points = 10;         ///< coarse grid per parameter before refinement
+  int max_iterations = 20;              ///< Levenberg-Marquardt iterations (final polish)
+  std::size_t max_evaluations = 60;     ///< Nelder-Mead evaluations per fitted parameter
+  std::size_t model_points = 2000;      ///< samples of each simulated curve at most (interpolated)
+  void validate() const;
+};
+
+/// One candidate's best fit at one step (reported for transparency).
+struct Trial {
+  std::string effect;
+  double delta_bic = 0.0;
+  double region_rms_after_nN = 0.0;  ///< in the region where the residual sat
+  bool accepted = false;
+  std::string reason;                ///< why accepted or not
+};
+
+struct Result {
+  Gap initial, final;
+  std::vector<Step> steps;
+  std::vector<std::string> missing_effects;  ///< names of the accepted steps, in order
+  std::vector<std::vector<Trial>> trials;    ///< per step (the last has no acceptance)
+  std::vector<std::string> notes;
+  std::map<std::string, double> nuisance;    ///< fitted shift/offset (first curve), hamaker
+  std::size_t simulations = 0;
+  double wall_s = 0.0;
+  /// Measured curve (first of the batch, deflection in metres) and the model curve of
+  /// each stage (0 = base, i = after step i), both on the measured z grid, for figures.
+  ForceCurve measured;
+  std::vector<ForceCurve> models;
+};
+
+/// Diagnoses one measured curve. Needs k, R and (unless fit_hamaker) the hamaker key in
+/// the metadata; throws MissingMetadata naming the key otherwise.
+Result diagnose(const ForceCurve& measured, const Options& options = {});
+/// Batch mode: curves of one experiment share the effect parameters (fitted jointly);
+/// alignment is per curve. Gaps are over all curves.
+Result diagnose(std::span<const ForceCurve> measured, const Options& options = {});
+
+}  // namespace afm::diagnose

@@ -1,0 +1,1030 @@
+// Discrepancy diagnosis (see afm/diagnose.hpp). The fits use Ceres (bounded
+// Levenberg-Marquardt with central-difference Jacobians, since the simulator follows
+// branches and is not differentiable through its jumps) after a coarse grid search.
+#include "afm/diagnose.hpp"
+
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <functional>
+#include <limits>
+#include <memory>
+#include <numeric>
+
+#include <ceres/ceres.h>
+#include <fmt/format.h>
+
+#include "afm/adhesion.hpp"
+#include "afm/error.hpp"
+#include "afm/forces.hpp"
+
+namespace afm::diagnose {
+
+const char* to_string(Region r) {
+  switch (r) {
+    case Region::approach_far: return "approach_far";
+    case Region::approach_near: return "approach_near";
+    case Region::contact: return "contact";
+    case Region::retract_adhesive: return "retract_adhesive";
+    case Region::pulloff: return "pulloff";
+    case Region::retract_far: return "retract_far";
+  }
+  return "?";
+}
+
+const std::vector<std::string>& all_candidates() {
+  static const std::vector<std::string> names = {"asperity",           "double_layer",
+                                                 "capillary",          "contact_compliance",
+                                                 "hydrodynamic_drag",  "virtual_deflection",
+                                                 "thermal_drift"};
+  return names;
+}
+
+void Options::validate() const {
+  for (const auto& c : candidates) {
+    const auto& all = all_candidates();
+    if (std::find(all.begin(), all.end(), c) == all.end()) {
+      std::string list;
+      for (const auto& a : all) list += (list.empty() ? "" : ", ") + a;
+      throw InvalidArgument("diagnose: unknown candidate '" + c + "' (known: " + list + ")");
+    }
+  }
+  if (!(min_delta_bic >= 0.0))
+    throw InvalidArgument("diagnose::Options::min_delta_bic = " + std::to_string(min_delta_bic) +
+                          ". Violated constraint: min_delta_bic >= 0");
+  if (!(near_field_m > 0.0))
+    throw InvalidArgument("diagnose::Options::near_field_m must be positive");
+  if (grid_points < 3 || grid_points > 200)
+    throw InvalidArgument("diagnose::Options::grid_points = " + std::to_string(grid_points) +
+                          ". Violated constraint: 3 <= grid_points <= 200");
+  if (max_iterations < 1) throw InvalidArgument("diagnose::Options::max_iterations must be >= 1");
+  if (model_points < 200) throw InvalidArgument("diagnose::Options::model_points must be >= 200");
+}
+
+namespace {
+
+bool is_liquid(const Metadata& m) {
+  if (m.ph || m.ionic_strength_mol_per_m3) return true;
+  std::string e;
+  for (char c : m.environment) e += static_cast<char>(std::tolower(static_cast<unsigned char>(c)));
+  for (const char* w : {"water", "liquid", "buffer", "solution", "pbs", "nacl", "kcl", "ph", "saline", "ethanol", "oil"})
+    if (e.find(w) != std::string::npos) return true;
+  return false;
+}
+
+// ---------------------------------------------------------------- candidates
+struct ParamDef {
+  const char* name;
+  double lo, hi;  // physical bounds
+  bool log;       // fitted as log10
+};
+
+struct Prepared;
+
+struct CandidateDef {
+  std::string name;
+  std::vector<ParamDef> params;
+  std::function<sim::Effect(const std::vector<double>& physical, const Prepared&)> make;
+  bool liquid_only = false, air_only = false;
+};
+
+// ---------------------------------------------------------------- prepared data
+struct Prepared {
+  const ForceCurve* src = nullptr;
+  sim::SimulationParameters base;
+  std::vector<double> z, d;        // measured, approach then retract (metres)
+  std::vector<Region> region;
+  std::vector<char> at_jump;       // sample next to a measured jump (snap-in, snap-off)
+  std::size_t n_app = 0;
+  double sigma = 0.0;              // deflection noise (m)
+  double k = 0.0;
+  double delta_meas = 0.0;         // measured pull-off deflection
+  double z_contact = 0.0;
+  double shift0_m = 0.0;           // initial piezo shift: measured z = model z + shift
+  double model_z_min_m = 0.0;      // the model's retract must reach this z (model frame)
+  bool liquid = false;
+};
+
+const std::vector<CandidateDef>& candidate_defs() {
+  static const std::vector<CandidateDef> defs = [] {
+    std::vector<CandidateDef> d;
+    d.push_back({"asperity",
+                 {{"fraction", 1e-3, 1.0, true}},
+                 [](const std::vector<double>& v, const Prepared&) -> sim::Effect {
+                   sim::Asperity a;
+                   a.model = sim::RoughnessModel::asperity_bracket;
+                   a.fraction = v[0];
+                   return a;
+                 }});
+    d.push_back({"double_layer",
+                 {{"debye_length_m", 0.3e-9, 300e-9, true}, {"surface_potential_V", 1e-3, 0.3, true}},
+                 [](const std::vector<double>& v, const Prepared&) -> sim::Effect {
+                   sim::DoubleLayer e;
+                   e.debye_length_m = v[0];
+                   e.tip_potential_V = v[1];
+                   e.sample_potential_V = v[1];
+                   return e;
+                 },
+                 true, false});
+    d.push_back({"capillary",
+                 {{"volume_m3", 1e-27, 1e-20, true}},
+                 [](const std::vector<double>& v, const Prepared&) -> sim::Effect {
+                   sim::Capillary c;
+                   c.volume_m3 = v[0];
+                   return c;
+                 },
+                 false, true});
+    d.push_back({"contact_compliance",
+                 {{"reduced_modulus_Pa", 1e5, 1e12, true}},
+                 [](const std::vector<double>& v, const Prepared&) -> sim::Effect {
+                   sim::ContactCompliance c;
+                   c.reduced_modulus_Pa = v[0];
+                   return c;
+                 }});
+    d.push_back({"hydrodynamic_drag",
+                 {{"drag_coefficient", 1.0, 1e7, true}},
+                 [](const std::vector<double>& v, const Prepared&) -> sim::Effect {
+                   sim::HydrodynamicDrag h;
+                   h.drag_coefficient = v[0];
+                   return h;
+                 },
+                 true, false});
+    d.push_back({"virtual_deflection",
+                 {{"slope", -0.05, 0.05, false}},
+                 [](const std::vector<double>& v, const Prepared&) -> sim::Effect {
+                   sim::VirtualDeflection e;
+                   e.slope = v[0];
+                   return e;
+                 }});
+    d.push_back({"thermal_drift",
+                 {{"deflection_rate_m_per_s", -50e-9, 50e-9, false}},
+                 [](const std::vector<double>& v, const Prepared&) -> sim::Effect {
+                   sim::ThermalDrift t;
+                   t.deflection_rate_m_per_s = v[0];
+                   return t;
+                 }});
+    return d;
+  }();
+  return defs;
+}
+
+const CandidateDef& def_of(const std::string& name) {
+  for (const auto& d : candidate_defs())
+    if (d.name == name) return d;
+  throw InvalidArgument("diagnose: unknown candidate '" + name + "'");
+}
+
+// Linear parameters are fitted in units of their half range, so every internal
+// coordinate is of order one.
+double scale_of(const ParamDef& p) { return 0.5 * (p.hi - p.lo); }
+double to_internal(const ParamDef& p, double v) { return p.log ? std::log10(v) : v / scale_of(p); }
+double to_physical(const ParamDef& p, double u) { return p.log ? std::pow(10.0, u) : u * scale_of(p); }
+double lower_internal(const ParamDef& p) { return p.log ? std::log10(p.lo) : p.lo / scale_of(p); }
+double upper_internal(const ParamDef& p) { return p.log ? std::log10(p.hi) : p.hi / scale_of(p); }
+
+// ---------------------------------------------------------------- model state
+// The current model: the accepted effects with their parameters (internal coordinates),
+// and the optional free Hamaker constant. The alignment is solved at every evaluation.
+struct Term {
+  const CandidateDef* def;
+  std::vector<double> u;  // internal coordinates
+};
+
+struct Model {
+  std::vector<Term> terms;
+  bool fit_hamaker = false;
+  double log10_hamaker = 0.0;
+  /// Empty: every evaluation aligns the model itself (far field and contact region).
+  /// Else per curve (shift nm, offset nm), fitted with the rest over the whole curve.
+  std::vector<std::array<double, 2>> alignment;
+};
+
+std::vector<sim::Effect> effects_of(const Model& m, const Prepared& p) {
+  std::vector<sim::Effect> e;
+  for (const auto& t : m.terms) {
+    std::vector<double> v(t.u.size());
+    for (std::size_t i = 0; i < v.size(); ++i) v[i] = to_physical(t.def->params[i], t.u[i]);
+    e.push_back(t.def->make(v, p));
+  }
+  return e;
+}
+
+struct Evaluator {
+  const std::vector<Prepared>* curves = nullptr;
+  std::size_t* simulations = nullptr;
+
+  // Model deflection on the measured grid (metres), before shift/offset are applied
+  // through `shift_m` and `offset_m`.
+  sim::SimulationResult simulate(const Model& m, std::size_t c) const {
+    const Prepared& p = (*curves)[c];
+    sim::SimulationParameters sp = p.base;
+    if (m.fit_hamaker) sp.hamaker_J = std::pow(10.0, m.log10_hamaker);
+    const auto eff = effects_of(m, p);
+    // The simulator picks a retract long enough for its own pull-off; extend it when the
+    // measurement goes farther back.
+    ++*simulations;
+    auto r = sim::simulate(sp, eff);
+    const Segment* ret = r.curve.find(SegmentKind::retract);
+    if (ret != nullptr && !ret->z_m.empty() && ret->z_m.back() > p.model_z_min_m) {
+      sp.retract_beyond_m = -p.model_z_min_m;
+      ++*simulations;
+      r = sim::simulate(sp, eff);
+    }
+    return r;
+  }
+
+  // Model deflection and slope at measured z (model frame z - shift).
+  static void sample(const Segment& s, double z, bool ascending, double& value, double& slope) {
+    const auto& zs = s.z_m;
+    const std::size_t n = zs.size();
+    std::size_t j;
+    if (ascending) {
+      j = static_cast<std::size_t>(std::upper_bound(zs.begin(), zs.end(), z) - zs.begin());
+    } else {
+      j = static_cast<std::size_t>(std::upper_bound(zs.begin(), zs.end(), z, std::greater<double>()) - zs.begin());
+    }
+    if (j == 0 || j >= n) {
+      value = j == 0 ? s.deflection.front() : s.deflection.back();
+      slope = 0.0;
+      return;
+    }
+    const double dz = zs[j] - zs[j - 1];
+    slope = (s.deflection[j] - s.deflection[j - 1]) / dz;
+    value = s.deflection[j - 1] + slope * (z - zs[j - 1]);
+  }
+
+  // Aligns the model to curve c: piezo shift and deflection offset by Gauss-Newton on the
+  // approach far field and the contact region (the samples whose model slope is not a
+  // jump), so that "baselines and contact points" coincide. Needs no new simulation.
+  std::array<double, 2> align(std::size_t c, const sim::SimulationResult& r) const {
+    const Prepared& p = (*curves)[c];
+    const Segment* app = r.curve.find(SegmentKind::approach);
+    const Segment* ret = r.curve.find(SegmentKind::retract);
+    double shift = p.shift0_m, offset = 0.0;
+    for (int it = 0; it < 8; ++it) {
+      double a11 = 0, a12 = 0, a22 = 0, b1 = 0, b2 = 0;
+      for (std::size_t i = 0; i < p.z.size(); ++i) {
+        const Region reg = p.region[i];
+        if (reg != Region::approach_far && reg != Region::contact) continue;
+        const bool approach = i < p.n_app;
+        double v, g;
+        sample(approach ? *app : *ret, p.z[i] - shift, approach, v, g);
+        if (std::fabs(g) > 3.0) continue;  // a jump of the model: not a slope
+        const double res = p.d[i] - (v + offset);
+        // d res / d shift = g, d res / d offset = -1
+        a11 += g * g;
+        a12 += -g;
+        a22 += 1.0;
+        b1 += -g * res;
+        b2 += res;
+      }
+      const double det = a11 * a22 - a12 * a12;
+      if (!(a22 > 0.0)) break;
+      double ds, doff;
+      if (det > 1e-12 * a22 * a22) {
+        ds = (a22 * b1 - a12 * b2) / det;
+        doff = (a11 * b2 - a12 * b1) / det;
+      } else {  // no slope information: offset only
+        ds = 0.0;
+        doff = b2 / a22;
+      }
+      ds = std::clamp(ds, -10e-9, 10e-9);
+      shift += ds;
+      offset += doff;
+      if (std::fabs(ds) < 1e-13 && std::fabs(doff) < 1e-14) break;
+    }
+    return {shift, offset};
+  }
+
+  // Model deflection at the measured samples (metres), aligned.
+  std::vector<double> model_on_grid(std::size_t c, const sim::SimulationResult& r,
+                                    std::array<double, 2>* alignment = nullptr,
+                                    std::vector<char>* usable = nullptr,
+                                    const Model* explicit_alignment = nullptr) const {
+    const Prepared& p = (*curves)[c];
+    std::array<double, 2> al;
+    if (explicit_alignment != nullptr && !explicit_alignment->alignment.empty())
+      al = {explicit_alignment->alignment[c][0] * 1e-9, explicit_alignment->alignment[c][1] * 1e-9};
+    else
+      al = align(c, r);
+    if (alignment != nullptr) *alignment = al;
+    const Segment* app = r.curve.find(SegmentKind::approach);
+    const Segment* ret = r.curve.find(SegmentKind::retract);
+    std::vector<double> out(p.z.size());
+    if (usable != nullptr) usable->assign(p.z.size(), 1);
+    for (std::size_t i = 0; i < p.z.size(); ++i) {
+      const bool approach = i < p.n_app;
+      double v, g;
+      sample(approach ? *app : *ret, p.z[i] - al[0], approach, v, g);
+      out[i] = v + al[1];
+      // Straddling a jump of the model (slope steeper than any branch) or of the data.
+      if (usable != nullptr && (std::fabs(g) > 3.0 || p.at_jump[i])) (*usable)[i] = 0;
+    }
+    return out;
+  }
+
+  // Normalised residuals (measured - model) / sigma of curve c.
+  void residuals(const Model& m, std::size_t c, double* r) const {
+    const auto sr = simulate(m, c);
+    std::vector<char> use;
+    const auto md = model_on_grid(c, sr, nullptr, &use, &m);
+    const Prepared& p = (*curves)[c];
+    for (std::size_t i = 0; i < p.z.size(); ++i) r[i] = use[i] ? (p.d[i] - md[i]) / p.sigma : 0.0;
+  }
+
+  double rss(const Model& m) const {
+    double s = 0.0;
+    for (std::size_t c = 0; c < curves->size(); ++c) {
+      std::vector<double> r((*curves)[c].z.size());
+      residuals(m, c, r.data());
+      for (double x : r) s += x * x;
+    }
+    return s;
+  }
+};
+
+std::size_t total_points(const std::vector<Prepared>& curves) {
+  std::size_t n = 0;
+  for (const auto& p : curves) n += p.z.size();
+  return n;
+}
+
+// The alignment (shift, offset per curve) counts as fitted parameters too.
+std::size_t free_parameters(const Model& m, std::size_t curves) {
+  std::size_t n = 2 * curves + (m.fit_hamaker ? 1 : 0);
+  for (const auto& t : m.terms) n += t.u.size();
+  return n;
+}
+
+double bic(double rss, std::size_t n, std::size_t k) {
+  return static_cast<double>(n) * std::log(std::max(rss, 1e-300) / static_cast<double>(n)) +
+         static_cast<double>(k) * std::log(static_cast<double>(n));
+}
+
+// ---------------------------------------------------------------- Ceres fit
+// All free parameters are gathered into one vector: [hamaker?][terms...].
+struct Packing {
+  static std::vector<double> pack(const Model& m) {
+    std::vector<double> x;
+    if (m.fit_hamaker) x.push_back(m.log10_hamaker);
+    for (const auto& t : m.terms) x.insert(x.end(), t.u.begin(), t.u.end());
+    for (const auto& a : m.alignment) x.insert(x.end(), a.begin(), a.end());
+    return x;
+  }
+  static void unpack(const double* x, Model& m) {
+    std::size_t i = 0;
+    if (m.fit_hamaker) m.log10_hamaker = x[i++];
+    for (auto& t : m.terms)
+      for (auto& u : t.u) u = x[i++];
+    for (auto& a : m.alignment) {
+      a[0] = x[i++];
+      a[1] = x[i++];
+    }
+  }
+};
+
+struct CostFunctor {
+  const Evaluator* ev;
+  Model templ;  // structure; values come from the parameter vector
+  bool operator()(double const* const* params, double* residuals) const {
+    Model m = templ;
+    Packing::unpack(params[0], m);
+    std::size_t off = 0;
+    try {
+      for (std::size_t c = 0; c < ev->curves->size(); ++c) {
+        ev->residuals(m, c, residuals + off);
+        off += (*ev->curves)[c].z.size();
+      }
+    } catch (const Error&) {
+      return false;  // parameters the simulator rejects: Ceres shrinks the step
+    }
+    return true;
+  }
+};
+
+struct FitOutcome {
+  Model model;
+  double rss = 0.0;
+  std::vector<double> sd_internal;  // per packed parameter (NaN when not estimable)
+};
+
+FitOutcome refine(const Evaluator& ev, const Model& start, int max_iterations) {
+  Model m = start;
+  std::vector<double> x = Packing::pack(m);
+  const std::size_t n = total_points(*ev.curves);
+  ceres::Problem problem;
+  ceres::NumericDiffOptions nd;
+  nd.relative_step_size = 1e-4;
+  auto* cost = new ceres::DynamicNumericDiffCostFunction<CostFunctor, ceres::CENTRAL>(
+      new CostFunctor{&ev, m}, ceres::TAKE_OWNERSHIP, nd);
+  cost->AddParameterBlock(static_cast<int>(x.size()));
+  cost->SetNumResiduals(static_cast<int>(n));
+  problem.AddResidualBlock(cost, nullptr, x.data());
+  std::size_t i = 0;
+  if (m.fit_hamaker) {
+    problem.SetParameterLowerBound(x.data(), 0, std::log10(1e-22));
+    problem.SetParameterUpperBound(x.data(), 0, std::log10(1e-17));
+    ++i;
+  }
+  for (const auto& t : m.terms) {
+    for (std::size_t j = 0; j < t.u.size(); ++j, ++i) {
+      problem.SetParameterLowerBound(x.data(), static_cast<int>(i), lower_internal(t.def->params[j]));
+      problem.SetParameterUpperBound(x.data(), static_cast<int>(i), upper_internal(t.def->params[j]));
+    }
+  }
+  ceres::Solver::Options so;
+  so.linear_solver_type = ceres::DENSE_QR;
+  so.max_num_iterations = max_iterations;
+  so.logging_type = ceres::SILENT;
+  so.minimizer_progress_to_stdout = false;
+  so.num_threads = 1;
+  ceres::Solver::Summary summary;
+  ceres::Solve(so, &problem, &summary);
+  FitOutcome out;
+  Packing::unpack(x.data(), m);
+  out.model = m;
+  out.rss = 2.0 * summary.final_cost;
+  out.sd_internal.assign(x.size(), std::numeric_limits<double>::quiet_NaN());
+  ceres::Covariance::Options co;
+  co.algorithm_type = ceres::DENSE_SVD;
+  co.null_space_rank = -1;
+  co.min_reciprocal_condition_number = 1e-14;
+  ceres::Covariance cov(co);
+  std::vector<std::pair<const double*, const double*>> blocks = {{x.data(), x.data()}};
+  if (cov.Compute(blocks, &problem)) {
+    std::vector<double> c(x.size() * x.size());
+    cov.GetCovarianceBlock(x.data(), x.data(), c.data());
+    // Scale by the residual variance (1 when the model fits to the noise).
+    const double dof = std::max<double>(1.0, static_cast<double>(n) - static_cast<double>(x.size()));
+    const double s2 = out.rss / dof;
+    for (std::size_t k = 0; k < x.size(); ++k) {
+      const double v = c[k * x.size() + k] * s2;
+      if (v >= 0.0 && std::isfinite(v)) out.sd_internal[k] = std::sqrt(v);
+    }
+  }
+  return out;
+}
+
+// Bounded Nelder-Mead (Nelder & Mead 1965; Lagarias et al. 1998 coefficients) on the RSS
+// in internal coordinates: derivative-free, so it is not misled by the jumps of the
+// simulated curve (the RSS is piecewise constant in where a jump falls between samples).
+// Bounds are enforced by clamping. Returns the best point and its RSS.
+std::pair<std::vector<double>, double> nelder_mead(const std::function<double(const std::vector<double>&)>& f,
+                                                   std::vector<double> x0, const std::vector<double>& step,
+                                                   const std::vector<double>& lo, const std::vector<double>& hi,
+                                                   std::size_t max_evals) {
+  const std::size_t n = x0.size();
+  auto clamp = [&](std::vector<double>& x) {
+    for (std::size_t i = 0; i < n; ++i) x[i] = std::clamp(x[i], lo[i], hi[i]);
+  };
+  auto eval = [&](std::vector<double>& x) {
+    clamp(x);
+    const double v = f(x);
+    return std::isfinite(v) ? v : std::numeric_limits<double>::infinity();
+  };
+  std::vector<std::vector<double>> pts(n + 1, x0);
+  std::vector<double> val(n + 1);
+  for (std::size_t i = 0; i < n; ++i) {
+    pts[i + 1][i] += step[i];
+    if (pts[i + 1][i] > hi[i]) pts[i + 1][i] = x0[i] - step[i];
+  }
+  std::size_t evals = 0;
+  for (std::size_t i = 0; i <= n; ++i) {
+    val[i] = eval(pts[i]);
+    ++evals;
+  }
+  while (evals < max_evals) {
+    std::vector<std::size_t> order(n + 1);
+    std::iota(order.begin(), order.end(), 0);
+    std::sort(order.begin(), order.end(), [&](std::size_t a, std::size_t b) { return val[a] < val[b]; });
+    const std::size_t best = order.front(), worst = order.back(), second = order[n - 1];
+    if (std::fabs(val[worst] - val[best]) <= 1e-9 * std::max(1.0, std::fabs(val[best]))) break;
+    std::vector<double> c(n, 0.0);
+    for (std::size_t i = 0; i <= n; ++i)
+      if (i != worst)
+        for (std::size_t k = 0; k < n; ++k) c[k] += pts[i][k] / static_cast<double>(n);
+    auto along = [&](double t) {
+      std::vector<double> x(n);
+      for (std::size_t k = 0; k < n; ++k) x[k] = c[k] + t * (pts[worst][k] - c[k]);
+      return x;
+    };
+    auto xr = along(-1.0);
+    const double fr = eval(xr);
+    ++evals;
+    if (fr < val[best]) {
+      auto xe = along(-2.0);
+      const double fe = eval(xe);
+      ++evals;
+      if (fe < fr) { pts[worst] = xe; val[worst] = fe; }
+      else { pts[worst] = xr; val[worst] = fr; }
+    } else if (fr < val[second]) {
+      pts[worst] = xr;
+      val[worst] = fr;
+    } else {
+      auto xc = fr < val[worst] ? along(-0.5) : along(0.5);
+      const double fc = eval(xc);
+      ++evals;
+      if (fc < std::min(fr, val[worst])) {
+        pts[worst] = xc;
+        val[worst] = fc;
+      } else {
+        for (std::size_t i = 0; i <= n; ++i) {
+          if (i == best) continue;
+          for (std::size_t k = 0; k < n; ++k) pts[i][k] = pts[best][k] + 0.5 * (pts[i][k] - pts[best][k]);
+          val[i] = eval(pts[i]);
+          ++evals;
+        }
+      }
+    }
+  }
+  const auto it = std::min_element(val.begin(), val.end());
+  return {pts[static_cast<std::size_t>(it - val.begin())], *it};
+}
+
+// Derivative-free fit of every free parameter of `m` (bounds from the definitions), then
+// a Levenberg-Marquardt polish with covariance when `polish`.
+FitOutcome fit_model(const Evaluator& ev, const Model& m, std::size_t max_evals) {
+  std::vector<double> x = Packing::pack(m), lo(x.size()), hi(x.size()), step(x.size());
+  std::size_t i = 0;
+  if (m.fit_hamaker) {
+    lo[i] = std::log10(1e-22);
+    hi[i] = std::log10(1e-17);
+    step[i++] = 0.1;
+  }
+  for (const auto& t : m.terms)
+    for (std::size_t j = 0; j < t.u.size(); ++j, ++i) {
+      lo[i] = lower_internal(t.def->params[j]);
+      hi[i] = upper_internal(t.def->params[j]);
+      step[i] = 0.05 * (hi[i] - lo[i]);
+    }
+  Model work = m;
+  auto f = [&](const std::vector<double>& v) {
+    Packing::unpack(v.data(), work);
+    try {
+      return ev.rss(work);
+    } catch (const Error&) {
+      return std::numeric_limits<double>::infinity();
+    }
+  };
+  auto [best, rss] = nelder_mead(f, x, step, lo, hi, max_evals);
+  // One restart from the best point with smaller steps (Nelder-Mead can stall).
+  for (auto& st : step) st *= 0.25;
+  auto [best2, rss2] = nelder_mead(f, best, step, lo, hi, max_evals / 2);
+  if (rss2 < rss) {
+    best = best2;
+    rss = rss2;
+  }
+  FitOutcome out;
+  out.model = m;
+  Packing::unpack(best.data(), out.model);
+  out.rss = rss;
+  return out;
+}
+
+// 95 % profile interval of one internal coordinate (index k of the packed vector), the
+// others held at the optimum: where RSS rises by 3.84 s^2 above its minimum, s^2 the
+// residual variance per point (Wilks; Bates & Watts 1988 ch. 6). Robust to the jumps of
+// the simulated curve, unlike a Jacobian-based covariance. Returns [low, high].
+std::pair<double, double> profile_interval(const Evaluator& ev, const Model& m, std::size_t k, double rss_min,
+                                           double lo_bound, double hi_bound, std::size_t n) {
+  const std::vector<double> x0 = Packing::pack(m);
+  const double dof = std::max<double>(1.0, static_cast<double>(n) - static_cast<double>(x0.size()));
+  const double target = rss_min + 3.84 * rss_min / dof;
+  Model work = m;
+  auto rss_at = [&](double u) {
+    std::vector<double> x = x0;
+    x[k] = u;
+    Packing::unpack(x.data(), work);
+    try {
+      return ev.rss(work);
+    } catch (const Error&) {
+      return std::numeric_limits<double>::infinity();
+    }
+  };
+  auto side = [&](double bound) {
+    double inside = x0[k], outside = bound;
+    if (rss_at(bound) < target) return bound;  // flat out to the bound
+    // Expand from a small step first so a narrow valley is not missed.
+    double step = 1e-4 * std::max(1.0, std::fabs(bound - inside));
+    while (std::fabs(step) < std::fabs(bound - inside)) {
+      const double u = inside + (bound > inside ? step : -step);
+      if (rss_at(u) >= target) {
+        outside = u;
+        break;
+      }
+      inside = u;
+      step *= 4.0;
+    }
+    for (int it = 0; it < 14; ++it) {
+      const double mid = 0.5 * (inside + outside);
+      (rss_at(mid) < target ? inside : outside) = mid;
+    }
+    return 0.5 * (inside + outside);
+  };
+  return {side(lo_bound), side(hi_bound)};
+}
+
+// ---------------------------------------------------------------- gaps
+Gap gap_of(const Evaluator& ev, const Model& m, std::vector<ForceCurve>* model_curves = nullptr) {
+  Gap g;
+  std::array<double, kRegionCount> ss{};
+  double total = 0.0, pulloff_err = 0.0;
+  std::size_t n = 0;
+  for (std::size_t c = 0; c < ev.curves->size(); ++c) {
+    const Prepared& p = (*ev.curves)[c];
+    const auto sr = ev.simulate(m, c);
+    std::vector<char> use;
+    const auto md = ev.model_on_grid(c, sr, nullptr, &use);
+    for (std::size_t i = 0; i < p.z.size(); ++i) {
+      if (!use[i]) continue;
+      const double rf = (p.d[i] - md[i]) * p.k * 1e9;  // nN
+      const auto r = static_cast<std::size_t>(p.region[i]);
+      ss[r] += rf * rf;
+      ++g.region_points[r];
+      total += rf * rf;
+      ++n;
+    }
+    const double delta_model = sim::simple_pulloff(sr.curve).pulloff_deflection_m;
+    pulloff_err += 100.0 * (delta_model - p.delta_meas) / p.delta_meas;
+    if (model_curves != nullptr && c == 0) {
+      ForceCurve mc;
+      mc.meta = p.src->meta;
+      mc.meta.source_file = "model";
+      Segment a, rt;
+      a.kind = SegmentKind::approach;
+      rt.kind = SegmentKind::retract;
+      for (std::size_t i = 0; i < p.z.size(); ++i) {
+        Segment& s = i < p.n_app ? a : rt;
+        s.z_m.push_back(p.z[i]);
+        s.deflection.push_back(md[i]);
+      }
+      mc.segments = {a, rt};
+      model_curves->push_back(std::move(mc));
+    }
+  }
+  g.rms_nN = n ? std::sqrt(total / static_cast<double>(n)) : 0.0;
+  for (std::size_t r = 0; r < kRegionCount; ++r)
+    g.region_rms_nN[r] = g.region_points[r] ? std::sqrt(ss[r] / static_cast<double>(g.region_points[r])) : 0.0;
+  g.pulloff_error_pct = pulloff_err / static_cast<double>(ev.curves->size());
+  return g;
+}
+
+// Region whose squared residual contributes most.
+Region worst_region(const Gap& g) {
+  std::size_t best = 0;
+  double worst = -1.0;
+  for (std::size_t r = 0; r < kRegionCount; ++r) {
+    const double contrib = g.region_rms_nN[r] * g.region_rms_nN[r] * static_cast<double>(g.region_points[r]);
+    if (contrib > worst) {
+      worst = contrib;
+      best = r;
+    }
+  }
+  return static_cast<Region>(best);
+}
+
+// Mean signed residual in a region (nN): positive = measured above the model.
+double mean_residual(const Evaluator& ev, const Model& m, Region region) {
+  double s = 0.0;
+  std::size_t n = 0;
+  for (std::size_t c = 0; c < ev.curves->size(); ++c) {
+    const Prepared& p = (*ev.curves)[c];
+    std::vector<char> use;
+    const auto md = ev.model_on_grid(c, ev.simulate(m, c), nullptr, &use);
+    for (std::size_t i = 0; i < p.z.size(); ++i)
+      if (use[i] && p.region[i] == region) {
+        s += (p.d[i] - md[i]) * p.k * 1e9;
+        ++n;
+      }
+  }
+  return n ? s / static_cast<double>(n) : 0.0;
+}
+
+// ---------------------------------------------------------------- preparation
+Prepared prepare(const ForceCurve& c, const Options& o) {
+  Prepared p;
+  p.src = &c;
+  const std::string& file = c.meta.source_file;
+  p.k = c.spring_constant();
+  if (!c.meta.tip_radius_m) throw MissingMetadata("tip radius", "--tip-radius", file);
+  if (!c.meta.hamaker_J && !o.fit_hamaker)
+    throw MissingMetadata("hamaker (the known Hamaker constant; or use --fit-hamaker)", "--hamaker", file);
+  const auto ia = c.index_of(SegmentKind::approach);
+  const auto ir = c.index_of(SegmentKind::retract);
+  if (!ia || !ir) throw InvalidArgument((file.empty() ? "" : file + ": ") + "diagnose needs an approach and a retract segment");
+  const auto& sa = c.segments[*ia];
+  const auto& sr = c.segments[*ir];
+  if (sa.size() < 20 || sr.size() < 20)
+    throw InvalidArgument((file.empty() ? "" : file + ": ") + "diagnose needs at least 20 points per segment");
+  const auto da = c.deflection_m(*ia);
+  const auto dr = c.deflection_m(*ir);
+  for (const auto* v : {&da, &dr, &sa.z_m, &sr.z_m})
+    for (double x : *v)
+      if (!std::isfinite(x)) throw InvalidArgument((file.empty() ? "" : file + ": ") + "diagnose: non-finite sample");
+
+  const adhesion::PulloffResult an = adhesion::analyze_pulloff(c);
+  if (!an.contact.found)
+    throw InvalidArgument((file.empty() ? "" : file + ": ") + "diagnose: no contact point found on the approach");
+  p.z_contact = an.contact.z_m;
+  p.sigma = std::max(an.approach_baseline.noise_rms, 1e-13);
+  // No measured pull-off (e.g. repulsive double layer): the pull-off error is relative to
+  // 3 sigma of the baseline noise, the smallest pull-off the analysis could have seen.
+  p.delta_meas = std::max(an.pulloff_deflection_m.value_or(0.0), 3.0 * p.sigma);
+  p.liquid = is_liquid(c.meta);
+
+  p.n_app = sa.size();
+  p.z = sa.z_m;
+  p.z.insert(p.z.end(), sr.z_m.begin(), sr.z_m.end());
+  p.d = da;
+  p.d.insert(p.d.end(), dr.begin(), dr.end());
+  // Regions from the measured curve's own analysis.
+  const std::size_t so = an.snap_off_index.value_or(sr.size() / 2);
+  p.region.resize(p.z.size());
+  for (std::size_t i = 0; i < p.n_app; ++i) {
+    const double z = sa.z_m[i];
+    p.region[i] = z >= p.z_contact ? Region::contact
+                  : z >= p.z_contact - o.near_field_m ? Region::approach_near
+                                                      : Region::approach_far;
+  }
+  for (std::size_t j = 0; j < sr.size(); ++j) {
+    Region r;
+    if (j + 2 >= so && j <= so + 2) r = Region::pulloff;
+    else if (j > so) r = Region::retract_far;
+    else if (sr.z_m[j] >= p.z_contact) r = Region::contact;
+    else r = Region::retract_adhesive;
+    p.region[p.n_app + j] = r;
+  }
+
+  // Samples beside a jump of the measured curve: where the jump falls between two samples
+  // is below the resolution of either curve, so they carry no shape information (the
+  // pull-off error reports the jump itself).
+  p.at_jump.assign(p.z.size(), 0);
+  for (std::size_t i = 1; i < p.z.size(); ++i) {
+    if (i == p.n_app) continue;
+    const double dd = std::fabs(p.d[i] - p.d[i - 1]), dz = std::fabs(p.z[i] - p.z[i - 1]);
+    if (dd > std::max(8.0 * p.sigma, 3.0 * dz)) p.at_jump[i] = p.at_jump[i - 1] = 1;
+  }
+
+  // Base model: metadata, and a z range covering the measured one around the contact.
+  sim::SimulationParameters& b = p.base;
+  b.spring_constant_N_per_m = p.k;
+  b.tip_radius_m = *c.meta.tip_radius_m;
+  b.hamaker_J = c.meta.hamaker_J.value_or(1e-20);
+  b.cutoff_distance_m = c.meta.cutoff_distance_m.value_or(forces::kDefaultCutoff_m);
+  b.speed_m_per_s = c.meta.velocity_m_per_s.value_or(1e-6);
+  if (c.meta.retract_velocity_m_per_s) b.retract_speed_m_per_s = *c.meta.retract_velocity_m_per_s;
+  // The model covers the measured z range exactly, so its time axis (drift) matches.
+  const double margin = 0.0;
+  const double z_lo_app = *std::min_element(sa.z_m.begin(), sa.z_m.end());
+  const double z_hi = std::max(*std::max_element(sa.z_m.begin(), sa.z_m.end()),
+                               *std::max_element(sr.z_m.begin(), sr.z_m.end()));
+  const double z_lo_ret = *std::min_element(sr.z_m.begin(), sr.z_m.end());
+  b.start_gap_m = std::max(1e-9, p.z_contact - z_lo_app) + margin;
+  b.press_travel_m = std::max(1e-9, z_hi - p.z_contact) + margin;
+  b.retract_beyond_m.reset();
+  p.model_z_min_m = b.start_gap_m - (p.z_contact - z_lo_ret) - 1e-9;
+  b.points = std::clamp<std::size_t>(std::min(p.z.size(), o.model_points), 200, 20000);
+  b.noise_m = 0.0;
+  b.environment = c.meta.environment.empty() ? "air" : c.meta.environment;
+  // Model z = start_gap at the undeflected contact; measured contact at z_contact.
+  p.shift0_m = p.z_contact - b.start_gap_m;
+  return p;
+}
+
+std::string describe(Region r, double mean_nN, double pulloff_err) {
+  const char* sense = mean_nN > 0 ? "above" : "below";
+  switch (r) {
+    case Region::approach_far:
+      return fmt::format("approach far field: measured {} the model on average by {:.3g} nN (baseline shape)", sense, std::fabs(mean_nN));
+    case Region::approach_near:
+      return fmt::format("approach near field and snap-in: measured {} the model by {:.3g} nN ({} before contact)",
+                         sense, std::fabs(mean_nN), mean_nN > 0 ? "repulsion" : "extra attraction");
+    case Region::contact:
+      return fmt::format("contact region: measured {} the model by {:.3g} nN (contact slope)", sense, std::fabs(mean_nN));
+    case Region::retract_adhesive:
+    case Region::pulloff:
+      return fmt::format("{}: model pull-off {:+.3g} % off the measured one", to_string(r), pulloff_err);
+    case Region::retract_far:
+      return fmt::format("retract far field: measured {} the model by {:.3g} nN (baseline offset or tail)", sense, std::fabs(mean_nN));
+  }
+  return "";
+}
+
+}  // namespace
+
+Result diagnose(const ForceCurve& measured, const Options& options) {
+  return diagnose(std::span<const ForceCurve>(&measured, 1), options);
+}
+
+Result diagnose(std::span<const ForceCurve> measured, const Options& options) {
+  options.validate();
+  if (measured.empty()) throw InvalidArgument("diagnose: no curves");
+  const auto t0 = std::chrono::steady_clock::now();
+  Result res;
+  std::vector<Prepared> curves;
+  curves.reserve(measured.size());
+  for (const auto& c : measured) curves.push_back(prepare(c, options));
+  const bool liquid = curves.front().liquid;
+  Evaluator ev{&curves, &res.simulations};
+
+  // Candidate list for this environment.
+  std::vector<const CandidateDef*> cands;
+  const auto& wanted = options.candidates.empty() ? all_candidates() : options.candidates;
+  for (const auto& name : wanted) {
+    const auto& d = def_of(name);
+    if (options.candidates.empty() && ((d.liquid_only && !liquid) || (d.air_only && liquid))) {
+      res.notes.push_back(fmt::format("{} not tried: {}", d.name, d.liquid_only ? "only in liquid" : "only in air"));
+      continue;
+    }
+    cands.push_back(&d);
+  }
+
+  // Base model: only the alignment (and the Hamaker constant when asked) is fitted.
+  Model model;
+  model.fit_hamaker = options.fit_hamaker;
+  model.log10_hamaker = std::log10(curves.front().base.hamaker_J);
+  const std::size_t n = total_points(curves);
+  const std::size_t nc = curves.size();
+  if (model.fit_hamaker) model = fit_model(ev, model, options.max_evaluations).model;
+  res.initial = gap_of(ev, model, &res.models);
+  double current_rss = ev.rss(model);
+  Gap current_gap = res.initial;
+  res.measured.meta = measured.front().meta;
+  {
+    const Prepared& p = curves.front();
+    Segment a, r;
+    a.kind = SegmentKind::approach;
+    r.kind = SegmentKind::retract;
+    for (std::size_t i = 0; i < p.z.size(); ++i) {
+      Segment& s = i < p.n_app ? a : r;
+      s.z_m.push_back(p.z[i]);
+      s.deflection.push_back(p.d[i]);
+    }
+    res.measured.segments = {a, r};
+  }
+
+  std::vector<const CandidateDef*> remaining = cands;
+  for (std::size_t step = 0; step < options.max_steps && !remaining.empty(); ++step) {
+    const Region where = worst_region(current_gap);
+    const double where_rms = current_gap.region_rms_nN[static_cast<std::size_t>(where)];
+    const double mean_where = mean_residual(ev, model, where);
+    std::vector<Trial> trials;
+    const CandidateDef* best_def = nullptr;
+    FitOutcome best_fit;
+    double best_dbic = 0.0;
+    Gap best_gap;
+    for (const CandidateDef* d : remaining) {
+      // Coarse grid over the candidate's parameters (the rest held), then refinement of all.
+      Model trial = model;
+      trial.terms.push_back({d, {}});
+      const std::size_t np = d->params.size();
+      const std::size_t per_dim = np == 1 ? options.grid_points : std::max<std::size_t>(4, options.grid_points / 2);
+      std::vector<double> best_u(np);
+      double best_rss = std::numeric_limits<double>::infinity();
+      auto try_point = [&](const std::vector<double>& u) {
+        trial.terms.back().u = u;
+        double r = std::numeric_limits<double>::infinity();
+        try {
+          r = ev.rss(trial);
+        } catch (const Error&) {
+        }
+        if (r < best_rss) {
+          best_rss = r;
+          best_u = u;
+        }
+      };
+      // A known ionic strength gives the Debye length to start from (0.304 nm / sqrt(I[M])).
+      if (d->name == "double_layer" && measured.front().meta.ionic_strength_mol_per_m3) {
+        const double debye = forces::debye_length_m(*measured.front().meta.ionic_strength_mol_per_m3 / 1000.0);
+        if (debye > d->params[0].lo && debye < d->params[0].hi)
+          for (std::size_t g = 0; g < per_dim; ++g) {
+            const double lo = lower_internal(d->params[1]), hi = upper_internal(d->params[1]);
+            try_point({to_internal(d->params[0], debye), lo + (hi - lo) * (g + 0.5) / static_cast<double>(per_dim)});
+          }
+      }
+      // The no-effect value of a linear parameter (0: no slope, no drift) is a grid point
+      // too, so the grid's best is never worse than the current model.
+      if (np == 1 && !d->params[0].log && d->params[0].lo < 0.0 && d->params[0].hi > 0.0) try_point({0.0});
+      std::vector<std::size_t> idx(np, 0);
+      while (true) {
+        std::vector<double> u(np);
+        for (std::size_t k = 0; k < np; ++k) {
+          const double lo = lower_internal(d->params[k]), hi = upper_internal(d->params[k]);
+          u[k] = lo + (hi - lo) * (static_cast<double>(idx[k]) + 0.5) / static_cast<double>(per_dim);
+        }
+        try_point(u);
+        std::size_t k = 0;
+        while (k < np && ++idx[k] == per_dim) idx[k++] = 0;
+        if (k == np) break;
+      }
+      Trial t;
+      t.effect = d->name;
+      if (!std::isfinite(best_rss)) {
+        t.reason = "the simulator rejected every grid point";
+        trials.push_back(t);
+        continue;
+      }
+      trial.terms.back().u = best_u;
+      FitOutcome fit = fit_model(ev, trial, options.max_evaluations * np);
+      const double dbic = bic(fit.rss, n, free_parameters(fit.model, nc)) - bic(current_rss, n, free_parameters(model, nc));
+      const Gap g = gap_of(ev, fit.model);
+      t.delta_bic = dbic;
+      t.region_rms_after_nN = g.region_rms_nN[static_cast<std::size_t>(where)];
+      const bool shrinks = t.region_rms_after_nN < 0.95 * where_rms;
+      if (!(dbic < -options.min_delta_bic)) t.reason = fmt::format("BIC lowered by {:.1f}, not by more than {:.0f}", -dbic, options.min_delta_bic);
+      else if (!shrinks) t.reason = fmt::format("does not shrink the residual in {}", to_string(where));
+      else t.reason = "passes";
+      if (dbic < -options.min_delta_bic && shrinks && (best_def == nullptr || dbic < best_dbic)) {
+        best_def = d;
+        best_fit = fit;
+        best_dbic = dbic;
+        best_gap = g;
+      }
+      trials.push_back(t);
+    }
+    for (auto& t : trials)
+      if (best_def != nullptr && t.effect == best_def->name) {
+        t.accepted = true;
+        t.reason = "accepted: lowest BIC";
+      }
+    res.trials.push_back(trials);
+    if (best_def == nullptr) break;
+    // Polish the winner with Levenberg-Marquardt over its parameters and the alignment
+    // together, over the whole curve (jump samples excluded, so the residual is smooth
+    // there), for a covariance that carries the correlation with the alignment.
+    FitOutcome polished;
+    {
+      Model start = best_fit.model;
+      start.alignment.clear();
+      for (std::size_t c = 0; c < nc; ++c) {
+        std::array<double, 2> al{};
+        (void)ev.model_on_grid(c, ev.simulate(start, c), &al);
+        start.alignment.push_back({al[0] * 1e9, al[1] * 1e9});
+      }
+      polished = refine(ev, start, options.max_iterations);
+      Model back = polished.model;
+      back.alignment.clear();
+      const double rss_back = ev.rss(back);
+      if (rss_back < best_fit.rss) {
+        best_dbic += bic(rss_back, n, free_parameters(back, nc)) - bic(best_fit.rss, n, free_parameters(best_fit.model, nc));
+        best_fit.model = back;
+        best_fit.rss = rss_back;
+      }
+    }
+
+    Step st;
+    st.effect = best_def->name;
+    st.delta_bic = best_dbic;
+    st.region = where;
+    st.signature = describe(where, mean_where, current_gap.pulloff_error_pct);
+    // The candidate's own parameters are the last term; report them with u95.
+    std::size_t offset = best_fit.model.fit_hamaker ? 1 : 0;
+    for (std::size_t ti = 0; ti + 1 < best_fit.model.terms.size(); ++ti) offset += best_fit.model.terms[ti].u.size();
+    const Term& term = best_fit.model.terms.back();
+    for (std::size_t k = 0; k < term.u.size(); ++k) {
+      const ParamDef& pd = term.def->params[k];
+      Parameter par;
+      par.name = pd.name;
+      par.value = to_physical(pd, term.u[k]);
+      par.lower = pd.lo;
+      par.upper = pd.hi;
+      auto [ulo, uhi] = profile_interval(ev, best_fit.model, offset + k, best_fit.rss, lower_internal(pd),
+                                         upper_internal(pd), n);
+      // Widen to the covariance interval of the joint polish where that is wider (it
+      // carries the correlation with the alignment that the profile holds fixed).
+      const double sd = polished.sd_internal.size() > offset + k ? polished.sd_internal[offset + k]
+                                                                 : std::numeric_limits<double>::quiet_NaN();
+      const double u_best = term.u[k];
+      if (std::isfinite(sd)) {
+        ulo = std::max(lower_internal(pd), std::min(ulo, u_best - 1.96 * sd));
+        uhi = std::min(upper_internal(pd), std::max(uhi, u_best + 1.96 * sd));
+      }
+      par.low95 = to_physical(pd, ulo);
+      par.high95 = to_physical(pd, uhi);
+      par.u95 = 0.5 * (par.high95 - par.low95);
+      const double span = upper_internal(pd) - lower_internal(pd);
+      par.at_bound = std::fabs(term.u[k] - lower_internal(pd)) < 1e-3 * span ||
+                     std::fabs(term.u[k] - upper_internal(pd)) < 1e-3 * span;
+      st.parameters.push_back(par);
+    }
+    model = best_fit.model;
+    current_rss = best_fit.rss;
+    st.gap_after = gap_of(ev, model, &res.models);
+    current_gap = st.gap_after;
+    res.steps.push_back(st);
+    res.missing_effects.push_back(st.effect);
+    remaining.erase(std::find(remaining.begin(), remaining.end(), best_def));
+  }
+  res.final = current_gap;
+  {
+    std::array<double, 2> al{};
+    (void)ev.model_on_grid(0, ev.simulate(model, 0), &al);
+    res.nuisance["shift_m"] = al[0];
+    res.nuisance["offset_m"] = al[1];
+  }
+  if (model.fit_hamaker) res.nuisance["hamaker_J"] = std::pow(10.0, model.log10_hamaker);
+  res.wall_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  return res;
+}
+
+}  // namespace afm::diagnose

@@ -1,0 +1,1 @@
+list(APPEND AFM_SOURCES src/diagnose/diagnose.cpp)

@@ -1,0 +1,206 @@
+// Diagnosis on curves with a hidden effect: curves made by the quasi-static simulator with
+// the effect present (noise, baseline offset), analysed from the base model. The right
+// effect must be named first, its parameters recovered, the gap shrink by >= 70 %; a curve
+// with no hidden effect must give no missing effect.
+#include <gtest/gtest.h>
+
+#include <algorithm>
+#include <cmath>
+
+#include "afm/diagnose.hpp"
+#include "afm/error.hpp"
+#include "afm/io.hpp"
+#include "afm/simulate.hpp"
+#include "test_support.hpp"
+
+#include <nlohmann/json.hpp>
+
+namespace d = afm::diagnose;
+namespace sim = afm::sim;
+
+namespace {
+
+// The thesis' PC particle probe (R = 10 um, A = 0.111e-20 J, k = 0.31 N/m), dry air.
+sim::SimulationParameters pc_probe(std::uint64_t seed) {
+  sim::SimulationParameters p;
+  p.spring_constant_N_per_m = 0.31;
+  p.tip_radius_m = 10e-6;
+  p.hamaker_J = 0.111e-20;
+  p.noise_m = 0.2e-9;
+  p.seed = seed;
+  p.baseline_offset_m = 5e-9;
+  p.points = 2000;
+  p.start_gap_m = 60e-9;
+  p.press_travel_m = 40e-9;
+  p.environment = "air";
+  return p;
+}
+
+// A sharp Si3N4 tip in water.
+sim::SimulationParameters tip_in_water(std::uint64_t seed) {
+  sim::SimulationParameters p = pc_probe(seed);
+  p.tip_radius_m = 30e-9;
+  p.hamaker_J = 2e-20;
+  p.spring_constant_N_per_m = 0.1;
+  p.noise_m = 0.05e-9;
+  p.environment = "water";
+  return p;
+}
+
+afm::ForceCurve measured(const sim::SimulationParameters& p, std::vector<sim::Effect> hidden) {
+  auto r = sim::simulate(p, hidden);
+  r.curve.meta.environment = p.environment;
+  return r.curve;
+}
+
+const d::Parameter& param(const d::Step& s, const std::string& name) {
+  for (const auto& p : s.parameters)
+    if (p.name == name) return p;
+  throw std::runtime_error("no parameter " + name);
+}
+
+void expect_found_first(const d::Result& r, const std::string& effect) {
+  ASSERT_FALSE(r.steps.empty()) << "no effect found; initial gap " << r.initial.rms_nN << " nN";
+  EXPECT_EQ(r.steps.front().effect, effect);
+  EXPECT_LE(r.final.rms_nN, 0.3 * r.initial.rms_nN) << "the gap shrank by less than 70 %";
+}
+
+// Recovered within the reported 95 % interval, widened by `floor` (relative) where the
+// test names a known numerical floor of the model comparison.
+void expect_recovered(const d::Parameter& p, double truth, double floor = 0.0) {
+  const double tol = std::max(p.u95, floor * std::fabs(truth));
+  EXPECT_NEAR(p.value, truth, tol) << p.name << " interval [" << p.low95 << ", " << p.high95 << "]";
+  EXPECT_GT(p.u95, 0.0) << p.name;
+  EXPECT_TRUE(std::isfinite(p.u95)) << p.name;
+}
+
+}  // namespace
+
+TEST(Diagnose, NoHiddenEffectGivesNoMissingEffect) {
+  for (std::uint64_t seed : {11u, 12u}) {
+    auto r = d::diagnose(measured(pc_probe(seed), {}));
+    EXPECT_TRUE(r.missing_effects.empty()) << "seed " << seed << ": " << r.missing_effects.front();
+    // The base model agrees to the noise: 0.2 nm x 0.31 N/m = 0.062 nN.
+    EXPECT_NEAR(r.initial.rms_nN, 0.062, 0.01);
+    EXPECT_NEAR(r.initial.pulloff_error_pct, 0.0, 0.5);
+  }
+}
+
+TEST(Diagnose, ThesisAsperityContactOfThePcParticle) {
+  sim::Asperity a;
+  a.fraction = 0.332;  // thesis: contact radius 33.2 % of the particle radius
+  auto r = d::diagnose(measured(pc_probe(21), {a}));
+  expect_found_first(r, "asperity");
+  EXPECT_EQ(r.missing_effects.size(), 1u);
+  // Smooth-sphere DMT pull-off is 1 / 0.249 of the asperity one: +300 %.
+  EXPECT_NEAR(r.initial.pulloff_error_pct, 100.0 * (1.0 / 0.2493 - 1.0), 5.0);
+  expect_recovered(param(r.steps.front(), "fraction"), 0.332, 0.01);
+}
+
+TEST(Diagnose, VirtualDeflection) {
+  sim::VirtualDeflection v;
+  v.slope = 0.01;
+  auto r = d::diagnose(measured(pc_probe(31), {v}));
+  expect_found_first(r, "virtual_deflection");
+  expect_recovered(param(r.steps.front(), "slope"), 0.01);
+}
+
+TEST(Diagnose, ThermalDrift) {
+  sim::ThermalDrift t;
+  t.deflection_rate_m_per_s = 10e-9;
+  auto r = d::diagnose(measured(pc_probe(41), {t}));
+  expect_found_first(r, "thermal_drift");
+  expect_recovered(param(r.steps.front(), "deflection_rate_m_per_s"), 10e-9, 0.01);
+}
+
+TEST(Diagnose, ContactCompliance) {
+  sim::ContactCompliance c;
+  c.reduced_modulus_Pa = 2e8;
+  auto r = d::diagnose(measured(pc_probe(51), {c}));
+  expect_found_first(r, "contact_compliance");
+  EXPECT_EQ(r.missing_effects.size(), 1u);
+  // Known floor: the model is sampled on its own z grid and interpolated, which biases
+  // E* by up to ~12 % on the strongly curved Hertz branch just after snap-in.
+  expect_recovered(param(r.steps.front(), "reduced_modulus_Pa"), 2e8, 0.15);
+}
+
+TEST(Diagnose, WaterCurveNeedsTheDoubleLayer) {
+  sim::DoubleLayer e;
+  e.debye_length_m = 3e-9;  // about 10 mM
+  e.tip_potential_V = e.sample_potential_V = 0.04;
+  auto r = d::diagnose(measured(tip_in_water(61), {e}));
+  expect_found_first(r, "double_layer");
+  expect_recovered(param(r.steps.front(), "debye_length_m"), 3e-9);
+  expect_recovered(param(r.steps.front(), "surface_potential_V"), 0.04);
+}
+
+TEST(Diagnose, CapillaryInHumidAir) {
+  auto p = pc_probe(71);
+  p.tip_radius_m = 30e-9;
+  p.spring_constant_N_per_m = 0.485;
+  p.hamaker_J = 10e-20;
+  p.start_gap_m = 40e-9;
+  sim::Capillary c;
+  c.volume_m3 = 2e-24;
+  auto r = d::diagnose(measured(p, {c}));
+  expect_found_first(r, "capillary");
+  expect_recovered(param(r.steps.front(), "volume_m3"), 2e-24);
+}
+
+TEST(Diagnose, TwoHiddenEffectsAreBothFound) {
+  sim::Asperity a;
+  a.fraction = 0.332;
+  sim::VirtualDeflection v;
+  v.slope = 0.01;
+  auto r = d::diagnose(measured(pc_probe(81), {a, v}));
+  ASSERT_EQ(r.missing_effects.size(), 2u);
+  EXPECT_NE(std::find(r.missing_effects.begin(), r.missing_effects.end(), "asperity"), r.missing_effects.end());
+  EXPECT_NE(std::find(r.missing_effects.begin(), r.missing_effects.end(), "virtual_deflection"),
+            r.missing_effects.end());
+  EXPECT_LE(r.final.rms_nN, 0.3 * r.initial.rms_nN);
+}
+
+TEST(Diagnose, BatchFitsSharedParameters) {
+  sim::Asperity a;
+  a.fraction = 0.2;
+  std::vector<afm::ForceCurve> batch = {measured(pc_probe(91), {a}), measured(pc_probe(92), {a})};
+  auto r = d::diagnose(std::span<const afm::ForceCurve>(batch));
+  expect_found_first(r, "asperity");
+  expect_recovered(param(r.steps.front(), "fraction"), 0.2, 0.01);
+}
+
+TEST(Diagnose, NeedsTheKnownHamakerConstant) {
+  auto c = measured(pc_probe(1), {});
+  c.meta.hamaker_J.reset();
+  c.meta.source_file = "m.csv";
+  try {
+    (void)d::diagnose(c);
+    FAIL() << "no throw";
+  } catch (const afm::MissingMetadata& e) {
+    EXPECT_NE(std::string(e.what()).find("m.csv: missing metadata: hamaker"), std::string::npos) << e.what();
+  }
+  d::Options o;
+  o.candidates = {"unicorns"};
+  EXPECT_THROW(d::diagnose(measured(pc_probe(1), {}), o), afm::InvalidArgument);
+}
+
+TEST(Diagnose, CliJsonContract) {
+  auto dir = afm::test::temp_dir("diag");
+  sim::Asperity a;
+  a.fraction = 0.332;
+  auto c = measured(pc_probe(21), {a});
+  afm::io::write_native(c, dir / "m.csv");
+  auto r = afm::test::run_afm("diagnose --json '" + (dir / "m.csv").string() + "'");
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  auto j = nlohmann::json::parse(r.out);
+  for (const char* key : {"gap_initial_nN", "pulloff_error_initial_pct", "steps", "gap_final_nN", "missing_effects"})
+    EXPECT_TRUE(j.contains(key)) << key;
+  ASSERT_EQ(j["steps"].size(), 1u);
+  const auto& s = j["steps"][0];
+  EXPECT_EQ(s["effect"], "asperity");
+  for (const char* key : {"parameters", "u95", "delta_bic", "gap_after_nN", "region"}) EXPECT_TRUE(s.contains(key)) << key;
+  EXPECT_NEAR(s["parameters"]["fraction"].get<double>(), 0.332, 0.01);
+  EXPECT_LT(s["delta_bic"].get<double>(), -10.0);
+  EXPECT_EQ(j["missing_effects"], nlohmann::json::array({"asperity"}));
+  std::filesystem::remove_all(dir);
+}

@@ -1,0 +1,183 @@
+// afm diagnose CURVE...: where simulation and measurement disagree, the missing effects,
+// and the gap before and after each.
+#include <cmath>
+#include <iostream>
+#include <memory>
+#include <sstream>
+
+#include <fmt/format.h>
+
+#include "afm/diagnose.hpp"
+#include "afm/error.hpp"
+#include "afm/units.hpp"
+#include "cli_common.hpp"
+#include "commands.hpp"
+
+namespace afm::cli {
+
+namespace {
+
+struct DiagnoseOptions {
+  InputOptions in;
+  std::string model = "quasistatic";
+  std::string candidates;
+  std::string hamaker;
+  bool fit_hamaker = false;
+  bool batch = false;
+  bool json = false;
+  double min_delta_bic = 10.0;
+};
+
+std::vector<std::string> split_list(const std::string& s) {
+  std::vector<std::string> out;
+  std::stringstream ss(s);
+  std::string item;
+  while (std::getline(ss, item, ','))
+    if (!item.empty()) out.push_back(item);
+  return out;
+}
+
+nlohmann::json number_or_null(double v) {
+  if (std::isfinite(v)) return v;
+  return nullptr;
+}
+
+nlohmann::json result_json(const diagnose::Result& r, const std::string& file) {
+  nlohmann::json j;
+  j["file"] = file;
+  j["gap_initial_nN"] = r.initial.rms_nN;
+  j["pulloff_error_initial_pct"] = r.initial.pulloff_error_pct;
+  nlohmann::json regions;
+  for (std::size_t i = 0; i < diagnose::kRegionCount; ++i)
+    regions[diagnose::to_string(static_cast<diagnose::Region>(i))] = r.initial.region_rms_nN[i];
+  j["gap_initial_by_region_nN"] = regions;
+  j["steps"] = nlohmann::json::array();
+  for (const auto& s : r.steps) {
+    nlohmann::json sj, params, u95, interval;
+    for (const auto& p : s.parameters) {
+      params[p.name] = p.value;
+      u95[p.name] = number_or_null(p.u95);
+      interval[p.name] = {number_or_null(p.low95), number_or_null(p.high95)};
+    }
+    sj["effect"] = s.effect;
+    sj["parameters"] = params;
+    sj["u95"] = u95;
+    sj["interval95"] = interval;
+    sj["delta_bic"] = s.delta_bic;
+    sj["gap_after_nN"] = s.gap_after.rms_nN;
+    sj["pulloff_error_after_pct"] = s.gap_after.pulloff_error_pct;
+    sj["region"] = diagnose::to_string(s.region);
+    sj["signature"] = s.signature;
+    j["steps"].push_back(sj);
+  }
+  j["gap_final_nN"] = r.final.rms_nN;
+  j["pulloff_error_final_pct"] = r.final.pulloff_error_pct;
+  j["missing_effects"] = r.missing_effects;
+  j["notes"] = r.notes;
+  j["simulations"] = r.simulations;
+  j["wall_s"] = r.wall_s;
+  return j;
+}
+
+void print_text(const diagnose::Result& r, const std::string& file) {
+  fmt::print("{}\n  base model gap: {:.4g} nN RMS, pull-off error {:+.3g} %\n", file, r.initial.rms_nN,
+             r.initial.pulloff_error_pct);
+  for (std::size_t i = 0; i < diagnose::kRegionCount; ++i)
+    fmt::print("    {:<17} {:.4g} nN ({} points)\n", diagnose::to_string(static_cast<diagnose::Region>(i)),
+               r.initial.region_rms_nN[i], r.initial.region_points[i]);
+  for (std::size_t k = 0; k < r.steps.size(); ++k) {
+    const auto& s = r.steps[k];
+    fmt::print("  step {}: add {} (delta BIC {:.1f}); signature: {}\n", k + 1, s.effect, s.delta_bic, s.signature);
+    for (const auto& p : s.parameters)
+      fmt::print("    {} = {:.4g} +- {:.2g} (95 %: {:.4g} .. {:.4g}){}\n", p.name, p.value, p.u95, p.low95, p.high95,
+                 p.at_bound ? " [at its bound]" : "");
+    fmt::print("    gap after: {:.4g} nN RMS, pull-off error {:+.3g} %\n", s.gap_after.rms_nN,
+               s.gap_after.pulloff_error_pct);
+  }
+  if (r.missing_effects.empty()) fmt::print("  missing effects: none (the base model agrees within the noise)\n");
+  else {
+    std::string list;
+    for (const auto& e : r.missing_effects) list += (list.empty() ? "" : ", ") + e;
+    fmt::print("  missing effects: {}\n", list);
+  }
+  fmt::print("  final gap: {:.4g} nN RMS ({} simulations, {:.2f} s)\n", r.final.rms_nN, r.simulations, r.wall_s);
+  for (const auto& n : r.notes) fmt::print("  note: {}\n", n);
+}
+
+int run_diagnose(const DiagnoseOptions& o) {
+  if (o.model != "quasistatic")
+    throw InvalidArgument("--model " + o.model +
+                          ": only 'quasistatic' is available for the diagnosis fits (the DEM is "
+                          "too slow inside a fit loop); see `afm dem pulloff` for a DEM cross-check");
+  diagnose::Options opts;
+  opts.candidates = split_list(o.candidates);
+  opts.fit_hamaker = o.fit_hamaker;
+  opts.min_delta_bic = o.min_delta_bic;
+  opts.validate();
+  std::optional<double> hamaker;
+  if (!o.hamaker.empty()) hamaker = units::parse_quantity(o.hamaker, units::dim::energy, "--hamaker");
+  std::vector<FileError> errors;
+  std::vector<ForceCurve> batch;
+  std::vector<std::string> names;
+  nlohmann::json results = nlohmann::json::array();
+  std::size_t ok = 0;
+  for_each_curve(
+      o.in,
+      [&](const std::string& file, std::size_t index, ForceCurve& c) {
+        if (hamaker) c.meta.hamaker_J = *hamaker;
+        const std::string name = index > 0 ? fmt::format("{} (curve {})", file, index) : file;
+        if (o.batch) {
+          batch.push_back(std::move(c));
+          names.push_back(name);
+          return;
+        }
+        auto r = diagnose::diagnose(c, opts);
+        if (o.json) results.push_back(result_json(r, name));
+        else print_text(r, name);
+        ++ok;
+      },
+      errors);
+  if (o.batch && !batch.empty()) {
+    try {
+      auto r = diagnose::diagnose(std::span<const ForceCurve>(batch), opts);
+      std::string all;
+      for (const auto& n : names) all += (all.empty() ? "" : ", ") + n;
+      if (o.json) results.push_back(result_json(r, all));
+      else print_text(r, fmt::format("batch of {} curves", batch.size()));
+      ok = batch.size();
+    } catch (const Error& e) {
+      errors.push_back({"batch", e.what()});
+    }
+  }
+  if (o.json) {
+    nlohmann::json out;
+    if (results.size() == 1 && errors.empty()) out = results[0];
+    else out["results"] = results;
+    out["errors"] = errors_json(errors);
+    std::cout << out.dump(2) << "\n";
+  }
+  report_errors(errors);
+  return batch_exit_code(ok, errors);
+}
+
+}  // namespace
+
+void setup_diagnose(CLI::App& app) {
+  auto o = std::make_shared<DiagnoseOptions>();
+  auto* sub = app.add_subcommand(
+      "diagnose", "Find where simulation and measurement disagree, name the missing effect, add it, show the gap shrink");
+  add_input_options(sub, o->in);
+  sub->add_option("--model", o->model, "Simulation model for the fits (quasistatic)");
+  std::string names;
+  for (const auto& c : diagnose::all_candidates()) names += (names.empty() ? "" : ",") + c;
+  sub->add_option("--candidates", o->candidates, "Comma-separated candidate effects (default: all that suit the environment: " + names + ")");
+  sub->add_option("--hamaker", o->hamaker, "Known Hamaker constant, e.g. 0.111e-20J (overrides the file's 'hamaker' key)");
+  sub->add_flag("--fit-hamaker", o->fit_hamaker, "Let the Hamaker constant vary (it then absorbs adhesion effects)");
+  sub->add_flag("--batch", o->batch, "Fit the effect parameters jointly over all curves (one experiment)");
+  sub->add_option("--min-delta-bic", o->min_delta_bic, "BIC decrease an effect must bring (default 10)");
+  sub->add_flag("--json", o->json, "JSON output");
+  sub->footer(kExitCodesHelp);
+  set_action(sub, [o] { return run_diagnose(*o); });
+}
+
+}  // namespace afm::cli
