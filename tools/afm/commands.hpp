@@ -12,5 +12,7 @@ void setup_convert(CLI::App& app);
 void setup_plot(CLI::App& app);
 void setup_report(CLI::App& app);
 void setup_diagnose(CLI::App& app);
+void setup_dem(CLI::App& app);
+void setup_simulate(CLI::App& app);
 
 }  // namespace afm::cli

@@ -19,6 +19,8 @@ int main(int argc, char** argv) {
   setup_plot(app);
   setup_report(app);
   setup_diagnose(app);
+  setup_dem(app);
+  setup_simulate(app);
 
   try {
     app.parse(argc, argv);
