@@ -21,5 +21,6 @@ void setup_tip_radius(CLI::App& app);
 void setup_table(CLI::App& app);
 void setup_reproduce(CLI::App& app);
 void setup_friction(CLI::App& app);
+void setup_diagnose(CLI::App& app);
 
 }  // namespace afm::cli

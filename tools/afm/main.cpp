@@ -28,6 +28,7 @@ int main(int argc, char** argv) {
   setup_table(app);
   setup_reproduce(app);
   setup_friction(app);
+  setup_diagnose(app);
 
   try {
     app.parse(argc, argv);
