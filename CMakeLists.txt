@@ -53,6 +53,9 @@ if(AFM_BUILD_BENCHMARKS)
   add_subdirectory(bench)
 endif()
 
+# The thesis tables `afm reproduce thesis` reads (found next to the installed tool).
+install(DIRECTORY data/thesis DESTINATION ${CMAKE_INSTALL_DATADIR}/afm)
+
 # Package config: find_package(afm) + afm::afm for consumers.
 include(CMakePackageConfigHelpers)
 install(EXPORT afmTargets NAMESPACE afm:: DESTINATION ${CMAKE_INSTALL_LIBDIR}/cmake/afm)

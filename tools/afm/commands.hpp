@@ -3,6 +3,9 @@
 // commands.cmake.
 #pragma once
 
+#include <string>
+#include <vector>
+
 #include <CLI/CLI.hpp>
 
 namespace afm::cli {
@@ -21,6 +24,8 @@ void setup_tip_radius(CLI::App& app);
 void setup_table(CLI::App& app);
 void setup_reproduce(CLI::App& app);
 void setup_friction(CLI::App& app);
+/// `afm table friction` and `afm friction table`: the Table A.2-style friction table.
+int run_friction_table(const std::vector<std::string>& inputs, const std::string& format, int digits);
 void setup_diagnose(CLI::App& app);
 
 }  // namespace afm::cli

@@ -442,6 +442,18 @@ int run_table(const TableCmd& o) {
   return batch_exit_code(ok, errors);
 }
 
+}  // namespace
+
+int run_friction_table(const std::vector<std::string>& inputs, const std::string& format, int digits) {
+  TableCmd t;
+  t.inputs = inputs;
+  t.format = format;
+  t.digits = digits;
+  return run_table(t);
+}
+
+namespace {
+
 // ---------------------------------------------------------------------------------------
 // compare
 

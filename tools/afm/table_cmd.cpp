@@ -23,6 +23,7 @@ struct TableOptions {
   std::vector<std::string> inputs;
   std::string format = "markdown";
   int digits = 2;
+  bool digits_given = false;
   bool json = false;
 };
 
@@ -154,9 +155,11 @@ std::string latex_escape(const std::string& s) {
 }
 
 int run_table(const TableOptions& o) {
-  if (o.kind != "hamaker" && o.kind != "pulloff")
-    throw InvalidArgument("table: expected hamaker or pulloff, found '" + o.kind + "'");
   const std::string format = o.json ? std::string("json") : o.format;
+  // Friction tables (Table A.2 style) are built by the friction code (friction_cmd.cpp).
+  if (o.kind == "friction") return run_friction_table(o.inputs, format, o.digits_given ? o.digits : 3);
+  if (o.kind != "hamaker" && o.kind != "pulloff")
+    throw InvalidArgument("table: expected hamaker, pulloff or friction, found '" + o.kind + "'");
   if (format != "markdown" && format != "csv" && format != "latex" && format != "json")
     throw InvalidArgument("--format: expected markdown, csv, latex or json, found '" + o.format + "'");
   if (o.digits < 0 || o.digits > 10) throw InvalidArgument("--digits: expected 0..10");
@@ -253,15 +256,19 @@ int run_table(const TableOptions& o) {
 void setup_table(CLI::App& app) {
   auto o = std::make_shared<TableOptions>();
   auto* sub = app.add_subcommand("table", "Thesis-style table (material x environment, mean +- 95 %) from results");
-  sub->add_option("kind", o->kind, "hamaker or pulloff")->required();
+  sub->add_option("kind", o->kind, "hamaker, pulloff or friction")->required();
   sub->add_option("--input", o->inputs,
-                  "Result files: `afm hamaker --json` outputs, or `afm pulloff --json` outputs (FILE[@ENVIRONMENT])")
+                  "Result files: `afm hamaker --json` or `afm pulloff --json` outputs (FILE[@ENVIRONMENT]); for "
+                  "friction: set-point series, `afm friction setpoint --json` results or Table A.2-style CSV")
       ->required();
   sub->add_option("--format", o->format, "markdown (default), csv, latex or json");
   sub->add_flag("--json", o->json, "Same as --format json");
-  sub->add_option("--digits", o->digits, "Decimals printed (default 2, as the thesis)");
+  auto* digits = sub->add_option("--digits", o->digits, "Decimals printed (default 2 as the thesis; 3 for friction)");
   sub->footer(kExitCodesHelp);
-  set_action(sub, [o] { return run_table(*o); });
+  set_action(sub, [o, digits] {
+    o->digits_given = digits->count() > 0;
+    return run_table(*o);
+  });
 }
 
 }  // namespace afm::cli
