@@ -55,5 +55,7 @@ class VectorReader : public CurveReader {
 // Openers of the formats in this library (one per reader source file).
 std::unique_ptr<CurveReader> open_native(std::shared_ptr<const FileData>, const ReadOptions&);
 int probe_native(const FileData&);
+std::unique_ptr<CurveReader> open_jpk(std::shared_ptr<const FileData>, const ReadOptions&);
+int probe_jpk(const FileData&);
 
 }  // namespace afm::io::detail

@@ -18,6 +18,7 @@ const std::vector<Format>& registry() {
   // Add a format: one line here, its probe and opener in its own source file.
   static const std::vector<Format> formats = {
       {"native", "libafm native curve text (# afm-curve: 1)", probe_native, open_native},
+      {"jpk", "JPK archive: .jpk-force, .jpk-force-map, .jpk-qi-data, .jpk-qi-series", probe_jpk, open_jpk},
   };
   return formats;
 }
