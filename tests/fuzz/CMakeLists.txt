@@ -16,3 +16,4 @@ endfunction()
 
 # One line per binary format (added with each reader).
 afm_add_fuzzer(native)
+afm_add_fuzzer(jpk)

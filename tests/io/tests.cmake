@@ -1,1 +1,5 @@
 afm_add_test(NAME test_io_native SOURCES io/native_test.cpp)
+afm_add_test(NAME test_io_jpk_properties SOURCES io/jpk_properties_test.cpp)
+afm_add_test(NAME test_io_jpk_reader SOURCES io/jpk_reader_test.cpp SHARED_DATA LIBS nlohmann_json::nlohmann_json)
+afm_add_test(NAME test_io_jpk_text_twin SOURCES io/jpk_text_twin_test.cpp SHARED_DATA)
+afm_add_test(NAME test_io_jpk_corrupt SOURCES io/jpk_corrupt_test.cpp SHARED_DATA LIBS PkgConfig::LIBZIP)

@@ -344,7 +344,8 @@ struct Archive::Impl {
                                 enc_type + "' not supported (expected short, integer, long, "
                                 "float, double or raster data)");
     }
-    const auto declared = v.integer(p + "data.num-points");
+    auto declared = v.integer(p + "data.num-points");
+    if (!declared) declared = v.integer("force-segment-header.num-points");
     ch.declared_points = declared ? static_cast<std::size_t>(*declared) : 0;
 
     if (*el == Element::raster) {
@@ -383,6 +384,7 @@ struct Archive::Impl {
                                      : std::string()) +
                            ")");
       }
+      ch.trailing_bytes = bytes->size() % es;
       decode_be(*bytes, *el, n, ch.values);
     }
     if (slot == "raw") {
@@ -660,6 +662,12 @@ ForceCurve Archive::Impl::build(std::size_t ci_index) const {
     }
     const std::string vbase = base_slot(sg, "vDeflection");
     Channel defl = decode(sg, "vDeflection", vbase);
+    auto trailing = [&](const Channel& ch) {
+      if (ch.trailing_bytes > 0)
+        warn(fmt::format("{}: {} trailing byte{} after the last whole sample ignored", ch.entry,
+                         ch.trailing_bytes, ch.trailing_bytes == 1 ? "" : "s"));
+    };
+    trailing(defl);
     std::optional<Linear> dmap, fmap;
     std::optional<Linear> direct_force;
     if (auto d = chain(sg, "vDeflection", "distance")) dmap = compose(*d);
@@ -725,7 +733,9 @@ ForceCurve Archive::Impl::build(std::size_t ci_index) const {
       const std::string slot = length_slot(sg, mname, {"nominal"});
       if (!slot.empty()) {
         try {
-          measured = decode(sg, mname, slot).values;
+          Channel mc = decode(sg, mname, slot);
+          trailing(mc);
+          measured = std::move(mc.values);
           used_measured.insert(mname + " (" + slot + ")");
         } catch (const ParseError& e) {
           warn(std::string("measured height not used: ") + e.what());
@@ -735,7 +745,9 @@ ForceCurve Archive::Impl::build(std::size_t ci_index) const {
     std::vector<double> zv;
     if (!zname.empty()) {
       const std::string slot = length_slot(sg, zname, {"calibrated", "nominal"});
-      zv = decode(sg, zname, slot).values;
+      Channel zc = decode(sg, zname, slot);
+      trailing(zc);
+      zv = std::move(zc.values);
       used_z.insert(zname + " (" + slot + ")");
     } else if (!measured.empty()) {
       zv = measured;

@@ -29,6 +29,7 @@ struct Channel {
   std::string unit;   ///< that slot's unit as the file states it ("V", "m", "N"; "" for raw)
   std::vector<double> values;
   std::size_t declared_points = 0;  ///< the header's num-points (0 when it gives none)
+  std::size_t trailing_bytes = 0;   ///< bytes after the last whole sample (ignored)
   std::string entry;                ///< the .dat entry the values came from
 };
 

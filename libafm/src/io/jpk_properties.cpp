@@ -174,8 +174,12 @@ JavaProperties JavaProperties::parse(std::string_view text, const std::string& f
     const std::size_t start = pos;
     while (pos < text.size() && text[pos] != '\n' && text[pos] != '\r') ++pos;
     std::string_view line = text.substr(start, pos - start);
-    if (pos < text.size() && text[pos] == '\r') ++pos;
-    if (pos < text.size() && text[pos] == '\n' && (pos == 0 || text[pos - 1] != '\n')) ++pos;
+    if (pos < text.size() && text[pos] == '\r') {
+      ++pos;
+      if (pos < text.size() && text[pos] == '\n') ++pos;
+    } else if (pos < text.size()) {
+      ++pos;  // '\n'
+    }
     ++line_no;
 
     std::size_t b = 0;

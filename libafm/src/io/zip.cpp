@@ -84,11 +84,19 @@ std::optional<std::string> ZipArchive::read_optional(const std::string& name) co
     throw ParseError(file_, where,
                      std::string("zip: cannot open the entry (") + zip_strerror(impl_->za) + ")");
   }
-  std::string out(static_cast<std::size_t>(st.size), '\0');
-  zip_int64_t got = out.empty() ? 0 : zip_fread(zf, out.data(), out.size());
+  // One byte more than stated: an entry holding more than its header says is caught,
+  // and reading to the end makes libzip check the CRC.
+  std::string out(static_cast<std::size_t>(st.size) + 1, '\0');
+  zip_int64_t got = zip_fread(zf, out.data(), out.size());
   std::string err = got < 0 ? zip_file_strerror(zf) : "";
   zip_fclose(zf);
   if (got < 0) throw ParseError(file_, where, "zip: entry corrupt (" + err + ")");
+  if (static_cast<std::uint64_t>(got) > st.size) {
+    throw ParseError(file_, where,
+                     "zip: entry holds more than the " + std::to_string(st.size) +
+                         " bytes its header states");
+  }
+  out.resize(static_cast<std::size_t>(got));
   if (static_cast<std::uint64_t>(got) != st.size) {
     throw ParseError(file_, where,
                      "zip: entry truncated: " + std::to_string(got) + " of " +
