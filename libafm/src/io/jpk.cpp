@@ -201,6 +201,7 @@ struct SegmentHeader {
   JavaProperties props;
   PropertyView view;
   std::vector<std::string> channels;  ///< channels.list
+  std::set<std::string> channel_set;
 };
 
 struct Archive::Impl {
@@ -250,11 +251,12 @@ struct Archive::Impl {
         }
       }
     }
+    sg->channel_set.insert(sg->channels.begin(), sg->channels.end());
     return sg;
   }
 
   bool listed(const SegmentHeader& sg, std::string_view name) const {
-    return std::find(sg.channels.begin(), sg.channels.end(), name) != sg.channels.end();
+    return sg.channel_set.count(std::string(name)) > 0;
   }
 
   std::string data_entry(const SegmentHeader& sg, const std::string& name) const {
@@ -775,7 +777,7 @@ ForceCurve Archive::Impl::build(std::size_t ci_index) const {
       warn(fmt::format("{} has {} samples, header says {} (using {})", data_entry(sg, "vDeflection"),
                        n, *declared, n));
     }
-    for (const auto& name : sg.channels) {
+    for (const auto& name : sg.channel_set) {
       if (!present(sg, name)) {
         warn(fmt::format("segment {}: channel {} is listed but has no data", si, name));
       }

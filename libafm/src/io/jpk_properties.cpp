@@ -230,23 +230,31 @@ PropertyView::PropertyView(const JavaProperties* local, const JavaProperties* sh
     std::string index(value);
     while (!index.empty() && is_blank(index.back())) index.pop_back();
     if (group.empty() || index.empty()) continue;
-    refs_.emplace_back(base, group + "." + index + ".");
+    refs_[base].push_back(group + "." + index + ".");
   }
-  std::sort(refs_.begin(), refs_.end(),
-            [](const auto& a, const auto& b) { return a.first.size() > b.first.size(); });
+  for (auto& [prefix, targets] : refs_) std::sort(targets.begin(), targets.end());
 }
 
 const std::string* PropertyView::find(std::string_view key) const {
   if (local_ != nullptr) {
     if (const auto* v = local_->find(key)) return v;
   }
-  if (shared_ == nullptr) return nullptr;
-  for (const auto& [lp, sp] : refs_) {
-    if (key.size() > lp.size() && key.substr(0, lp.size()) == lp) {
-      std::string k = sp;
-      k.append(key.substr(lp.size()));
-      if (const auto* v = shared_->find(k)) return v;
+  if (shared_ == nullptr || refs_.empty()) return nullptr;
+  // Try the key's dot-prefixes, longest first ("channel.height.", "channel.", "").
+  std::size_t end = key.size();
+  while (true) {
+    const std::size_t dot = end == 0 ? std::string_view::npos : key.rfind('.', end - 1);
+    const std::size_t plen = dot == std::string_view::npos ? 0 : dot + 1;
+    auto it = refs_.find(std::string(key.substr(0, plen)));
+    if (it != refs_.end()) {
+      for (const auto& sp : it->second) {
+        std::string k = sp;
+        k.append(key.substr(plen));
+        if (const auto* v = shared_->find(k)) return v;
+      }
     }
+    if (plen == 0) break;
+    end = plen - 1;
   }
   return nullptr;
 }

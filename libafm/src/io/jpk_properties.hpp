@@ -65,8 +65,8 @@ class PropertyView {
  private:
   const JavaProperties* local_ = nullptr;
   const JavaProperties* shared_ = nullptr;
-  /// (local prefix, shared prefix), longest local prefix first.
-  std::vector<std::pair<std::string, std::string>> refs_;
+  /// local prefix ("channel.height.") -> shared prefixes ("lcd-info.0."), in key order.
+  std::unordered_map<std::string, std::vector<std::string>> refs_;
 };
 
 /// Parses a Java double ("1.0E-4", "-0.0", "NaN", "Infinity", "-Infinity"); the whole
