@@ -3,13 +3,13 @@
 //   Decompress  read the bytes and inflate every zip entry (baseline 2: the floor for any
 //               reader of the format),
 //   Load        afm::io::read_all: the whole reader (headers, conversion chain, curves).
-// Each reports MB/s of the file and the time per curve; Load also reports its time as a
+// Each reports MB/s of the file and the CPU time per curve (s_per_curve); Load also reports its time as a
 // multiple of the two baselines (x_read, x_decompress), measured in this process.
 // Files come from shared/data/real (AFM_SHARED_DIR); a missing file skips its benchmarks.
 #include <benchmark/benchmark.h>
 
 #include <algorithm>
-#include <chrono>
+#include <ctime>
 #include <filesystem>
 #include <fstream>
 #include <string>
@@ -62,9 +62,10 @@ template <class F>
 double median_seconds(F&& f, int reps = 9) {
   std::vector<double> t;
   for (int i = 0; i < reps; ++i) {
-    const auto a = std::chrono::steady_clock::now();
+    // Process CPU time, like the benchmarks' own figures (the machine may be busy).
+    const std::clock_t a = std::clock();
     benchmark::DoNotOptimize(f());
-    t.push_back(std::chrono::duration<double>(std::chrono::steady_clock::now() - a).count());
+    t.push_back(static_cast<double>(std::clock() - a) / CLOCKS_PER_SEC);
   }
   std::sort(t.begin(), t.end());
   return t[t.size() / 2];
@@ -72,8 +73,8 @@ double median_seconds(F&& f, int reps = 9) {
 
 void set_counters(benchmark::State& state, const File& f, double bytes) {
   state.SetBytesProcessed(static_cast<std::int64_t>(bytes) * state.iterations());
-  state.counters["us_per_curve"] = benchmark::Counter(
-      static_cast<double>(f.curves) * 1e-6,
+  state.counters["s_per_curve"] = benchmark::Counter(
+      static_cast<double>(f.curves),
       benchmark::Counter::kIsIterationInvariantRate | benchmark::Counter::kInvert);
   state.counters["curves"] = static_cast<double>(f.curves);
 }
