@@ -598,6 +598,11 @@ ForceCurve Archive::Impl::build(std::size_t ci_index) const {
   segs.reserve(ci.segments.size());
   for (auto s : ci.segments) segs.push_back(load_segment(ci, s));
   const std::size_t nseg = segs.size();
+  if (nseg == 0) {
+    fail(ci.prefix + "segments/", "curve " + std::to_string(ci.number) +
+                                      " has no segments (expected " + ci.prefix +
+                                      "segments/<n>/ folders)");
+  }
   if (auto n = sv.integer(sp + "force-segments.count"); n && static_cast<std::size_t>(*n) != nseg) {
     warn(fmt::format("{} says force-segments.count={} but the archive has {} segment folder{}",
                      ci.indexed ? ci.prefix + "header.properties" : "header.properties", *n, nseg,
