@@ -11,3 +11,8 @@ afm_add_test(NAME test_io_afm_workshop SOURCES io/afm_workshop_test.cpp SHARED_D
 afm_add_test(NAME test_io_ntmdt SOURCES io/ntmdt_test.cpp SHARED_DATA)
 afm_add_test(NAME test_io_chiaro SOURCES io/chiaro_test.cpp SHARED_DATA LIBS PkgConfig::LIBZIP)
 afm_add_test(NAME test_io_afmformats SOURCES io/afmformats_test.cpp SHARED_DATA LIBS PkgConfig::HDF5)
+afm_add_test(NAME test_io_jpk_properties SOURCES io/jpk_properties_test.cpp)
+afm_add_test(NAME test_io_jpk_reader SOURCES io/jpk_reader_test.cpp SHARED_DATA LIBS nlohmann_json::nlohmann_json)
+afm_add_test(NAME test_io_jpk_text_twin SOURCES io/jpk_text_twin_test.cpp SHARED_DATA)
+afm_add_test(NAME test_io_jpk_corrupt SOURCES io/jpk_corrupt_test.cpp SHARED_DATA LIBS PkgConfig::LIBZIP)
+afm_add_test(NAME test_io_jpk_fuzz_regressions SOURCES io/jpk_fuzz_regressions_test.cpp)

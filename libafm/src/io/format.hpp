@@ -79,5 +79,7 @@ std::unique_ptr<CurveReader> open_afmformats_tab(std::shared_ptr<const FileData>
 int probe_afmformats_tab(const FileData&);
 std::unique_ptr<CurveReader> open_afmformats_h5(std::shared_ptr<const FileData>, const ReadOptions&);
 int probe_afmformats_h5(const FileData&);
+std::unique_ptr<CurveReader> open_jpk(std::shared_ptr<const FileData>, const ReadOptions&);
+int probe_jpk(const FileData&);
 
 }  // namespace afm::io::detail

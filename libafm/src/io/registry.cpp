@@ -30,6 +30,7 @@ const std::vector<Format>& registry() {
       {"chiaro", "Optics11 Chiaro indentation text (or a zip of it)", probe_chiaro, open_chiaro},
       {"afmformats-tab", "afmformats .tab export", probe_afmformats_tab, open_afmformats_tab},
       {"afmformats-h5", "afmformats HDF5 export", probe_afmformats_h5, open_afmformats_h5},
+      {"jpk", "JPK archive: .jpk-force, .jpk-force-map, .jpk-qi-data, .jpk-qi-series", probe_jpk, open_jpk},
   };
   return formats;
 }

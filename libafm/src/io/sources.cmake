@@ -12,4 +12,6 @@ list(APPEND AFM_SOURCES
   src/io/ntmdt.cpp
   src/io/chiaro.cpp
   src/io/afmformats.cpp
+  src/io/jpk.cpp
+  src/io/jpk_properties.cpp
 )
