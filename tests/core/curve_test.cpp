@@ -33,14 +33,14 @@ TEST(ForceCurve, MissingCalibrationNamesTheOverride) {
     (void)c.force_N(0);
     FAIL();
   } catch (const afm::MissingMetadata& e) {
-    EXPECT_STREQ(e.what(), "x.csv: missing metadata: spring constant (give it with --spring-constant)");
+    EXPECT_STREQ(e.what(), "x.csv: missing metadata: sensitivity (give it with --sensitivity)");
   }
-  c.meta.spring_constant_N_per_m = 0.1;
+  c.meta.deflection_sensitivity_m_per_V = 5e-8;
   try {
     (void)c.force_N(0);
     FAIL();
   } catch (const afm::MissingMetadata& e) {
-    EXPECT_STREQ(e.what(), "x.csv: missing metadata: sensitivity (give it with --sensitivity)");
+    EXPECT_STREQ(e.what(), "x.csv: missing metadata: spring constant (give it with --spring-constant)");
   }
 }
 

@@ -96,8 +96,9 @@ std::vector<double> ForceCurve::force_N(std::size_t i) const {
     case DeflectionUnit::newton: return s.deflection;
     case DeflectionUnit::metre: return scaled(s.deflection, spring_constant());
     case DeflectionUnit::volt: {
-      const double k = spring_constant();  // name k first: it is what users miss most
-      return scaled(s.deflection, sensitivity() * k);
+      // Volts become metres first (sensitivity), then newtons (k): name them in that order.
+      const double sens = sensitivity();
+      return scaled(s.deflection, sens * spring_constant());
     }
   }
   return {};
