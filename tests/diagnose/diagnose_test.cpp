@@ -102,7 +102,9 @@ TEST(Diagnose, VirtualDeflection) {
   v.slope = 0.01;
   auto r = d::diagnose(measured(pc_probe(31), {v}));
   expect_found_first(r, "virtual_deflection");
-  expect_recovered(param(r.steps.front(), "slope"), 0.01);
+  // Known floor (as for drift and compliance): the model is sampled on its own z grid and
+  // interpolated at the measured samples, which biases the slope by up to ~2 %.
+  expect_recovered(param(r.steps.front(), "slope"), 0.01, 0.02);
 }
 
 TEST(Diagnose, ThermalDrift) {

@@ -110,13 +110,6 @@ struct SimulationParameters {
   /// deflection + 5 nm, so the tip always separates.
   std::optional<double> retract_beyond_m;
   std::size_t points = 2000;       ///< approach + retract
-  /// Explicit piezo positions (model frame, in time order) of the approach and the
-  /// retract; when both are set they replace the uniform grid and `points`, so a model
-  /// can be evaluated exactly at a measurement's samples (the diagnosis does). The
-  /// matching times may be given too (else t = z / speed on the approach, then the
-  /// retract travel / retract speed).
-  std::vector<double> approach_z_m, retract_z_m;
-  std::vector<double> approach_t_s, retract_t_s;
   double noise_m = 0.0;            ///< Gaussian deflection noise (standard deviation)
   std::uint64_t seed = 1;
   double baseline_offset_m = 0.0;  ///< added to every deflection sample

@@ -175,18 +175,6 @@ void SimulationParameters::validate(std::span<const Effect> effects) const {
     violated("points", double(points), "20 <= points <= 1e7");
   if (start_gap_m + press_travel_m <= 0.0)
     violated("press_travel_m", press_travel_m, "start_gap_m + press_travel_m > 0");
-  if (approach_z_m.empty() != retract_z_m.empty())
-    throw InvalidArgument("SimulationParameters: approach_z_m and retract_z_m go together (both or neither)");
-  if (!approach_z_m.empty()) {
-    if (approach_z_m.size() < 3 || retract_z_m.size() < 3)
-      throw InvalidArgument("SimulationParameters: an explicit grid needs at least 3 points per segment");
-    if ((!approach_t_s.empty() && approach_t_s.size() != approach_z_m.size()) ||
-        (!retract_t_s.empty() && retract_t_s.size() != retract_z_m.size()))
-      throw InvalidArgument("SimulationParameters: explicit times must match the explicit z grid in length");
-    for (const auto* v : {&approach_z_m, &retract_z_m, &approach_t_s, &retract_t_s})
-      for (double x : *v)
-        if (!std::isfinite(x)) throw InvalidArgument("SimulationParameters: non-finite value in the explicit grid");
-  }
   int n_asperity = 0, n_compliance = 0, n_drag = 0;
   for (const auto& e : effects) {
     std::visit(overloaded{
@@ -256,16 +244,11 @@ SimulationResult simulate(const SimulationParameters& p, std::span<const Effect>
       rupture = std::max(rupture, forces::capillary_rupture_distance(c.volume_m3, c.contact_angle_rad));
     beyond = 1.3 * max_attraction(m) / m.k_eff + 5e-9 + rupture;
   }
-  const bool explicit_grid = !p.approach_z_m.empty() && !p.retract_z_m.empty();
-  const double z_min = explicit_grid ? *std::min_element(p.retract_z_m.begin(), p.retract_z_m.end()) : -beyond;
+  const double z_min = -beyond;
   const double L_app = z_max, L_ret = z_max - z_min;
   std::size_t n_app = std::max<std::size_t>(10, static_cast<std::size_t>(std::llround(double(p.points) * L_app / (L_app + L_ret))));
   n_app = std::min(n_app, p.points - 10);
-  std::size_t n_ret = p.points - n_app;
-  if (explicit_grid) {
-    n_app = p.approach_z_m.size();
-    n_ret = p.retract_z_m.size();
-  }
+  const std::size_t n_ret = p.points - n_app;
 
   Segment app, ret;
   app.kind = SegmentKind::approach;
@@ -279,12 +262,12 @@ SimulationResult simulate(const SimulationParameters& p, std::span<const Effect>
   ret.time_s.resize(n_ret);
   const double t_app = L_app / v_app;
   for (std::size_t i = 0; i < n_app; ++i) {
-    app.z_m[i] = explicit_grid ? p.approach_z_m[i] : L_app * double(i) / double(n_app - 1);
-    app.time_s[i] = p.approach_t_s.size() == n_app ? p.approach_t_s[i] : app.z_m[i] / v_app;
+    app.z_m[i] = L_app * double(i) / double(n_app - 1);
+    app.time_s[i] = app.z_m[i] / v_app;
   }
   for (std::size_t i = 0; i < n_ret; ++i) {
-    ret.z_m[i] = explicit_grid ? p.retract_z_m[i] : z_max - L_ret * double(i) / double(n_ret - 1);
-    ret.time_s[i] = p.retract_t_s.size() == n_ret ? p.retract_t_s[i] : t_app + (z_max - ret.z_m[i]) / v_ret;
+    ret.z_m[i] = z_max - L_ret * double(i) / double(n_ret - 1);
+    ret.time_s[i] = t_app + (z_max - ret.z_m[i]) / v_ret;
   }
   app.duration_s = t_app;
   ret.duration_s = L_ret / v_ret;

@@ -101,8 +101,7 @@ struct Prepared {
   double delta_meas = 0.0;         // measured pull-off deflection
   double z_contact = 0.0;
   double shift0_m = 0.0;           // initial piezo shift: measured z = model z + shift
-  std::vector<double> t_app, t_ret;  // measured (or derived) times of the samples
-  double spacing_m = 0.0;          // smallest |dz| between samples
+  double model_z_min_m = 0.0;      // the model's retract must reach this z (model frame)
   bool liquid = false;
 };
 
@@ -216,31 +215,22 @@ struct Evaluator {
 
   // Model deflection on the measured grid (metres), before shift/offset are applied
   // through `shift_m` and `offset_m`.
-  /// Last alignment shift per curve: the model is simulated at the measured samples
-  /// moved by it, so that after alignment no interpolation between model samples is left.
-  mutable std::vector<double> last_shift;
-
-  sim::SimulationResult simulate_at(const Model& m, std::size_t c, double shift_m) const {
+  sim::SimulationResult simulate(const Model& m, std::size_t c) const {
     const Prepared& p = (*curves)[c];
     sim::SimulationParameters sp = p.base;
     if (m.fit_hamaker) sp.hamaker_J = std::pow(10.0, m.log10_hamaker);
-    sp.approach_z_m.resize(p.n_app);
-    sp.retract_z_m.resize(p.z.size() - p.n_app);
-    for (std::size_t i = 0; i < p.n_app; ++i) sp.approach_z_m[i] = p.z[i] - shift_m;
-    for (std::size_t i = p.n_app; i < p.z.size(); ++i) sp.retract_z_m[i - p.n_app] = p.z[i] - shift_m;
-    sp.approach_t_s = p.t_app;
-    sp.retract_t_s = p.t_ret;
     const auto eff = effects_of(m, p);
+    // The simulator picks a retract long enough for its own pull-off; extend it when the
+    // measurement goes farther back.
     ++*simulations;
-    return sim::simulate(sp, eff);
-  }
-
-  sim::SimulationResult simulate(const Model& m, std::size_t c) const {
-    if (last_shift.size() != curves->size()) {
-      last_shift.resize(curves->size());
-      for (std::size_t i = 0; i < curves->size(); ++i) last_shift[i] = (*curves)[i].shift0_m;
+    auto r = sim::simulate(sp, eff);
+    const Segment* ret = r.curve.find(SegmentKind::retract);
+    if (ret != nullptr && !ret->z_m.empty() && ret->z_m.back() > p.model_z_min_m) {
+      sp.retract_beyond_m = -p.model_z_min_m;
+      ++*simulations;
+      r = sim::simulate(sp, eff);
     }
-    return simulate_at(m, c, last_shift[c]);
+    return r;
   }
 
   // Model deflection and slope at measured z (model frame z - shift).
@@ -270,7 +260,7 @@ struct Evaluator {
     const Prepared& p = (*curves)[c];
     const Segment* app = r.curve.find(SegmentKind::approach);
     const Segment* ret = r.curve.find(SegmentKind::retract);
-    double shift = last_shift.size() == curves->size() ? last_shift[c] : p.shift0_m, offset = 0.0;
+    double shift = p.shift0_m, offset = 0.0;
     for (int it = 0; it < 8; ++it) {
       double a11 = 0, a12 = 0, a22 = 0, b1 = 0, b2 = 0;
       for (std::size_t i = 0; i < p.z.size(); ++i) {
@@ -317,7 +307,6 @@ struct Evaluator {
       al = {explicit_alignment->alignment[c][0] * 1e-9, explicit_alignment->alignment[c][1] * 1e-9};
     else
       al = align(c, r);
-    last_shift[c] = al[0];
     if (alignment != nullptr) *alignment = al;
     const Segment* app = r.curve.find(SegmentKind::approach);
     const Segment* ret = r.curve.find(SegmentKind::retract);
@@ -334,28 +323,11 @@ struct Evaluator {
     return out;
   }
 
-  // Simulates at the measured samples moved by the alignment, aligns, and simulates once
-  // more when the alignment moved by more than 2 % of a sample spacing, so the model is
-  // evaluated where it is compared (no interpolation across its own grid).
-  std::vector<double> evaluate(const Model& m, std::size_t c, std::vector<char>* usable,
-                               sim::SimulationResult* out = nullptr, std::array<double, 2>* alignment = nullptr) const {
-    auto r = simulate(m, c);
-    const double guess = last_shift[c];
-    std::array<double, 2> al{};
-    auto md = model_on_grid(c, r, &al, usable, &m);
-    if (std::fabs(al[0] - guess) > 0.02 * (*curves)[c].spacing_m) {
-      r = simulate_at(m, c, al[0]);
-      md = model_on_grid(c, r, &al, usable, &m);
-    }
-    if (out != nullptr) *out = std::move(r);
-    if (alignment != nullptr) *alignment = al;
-    return md;
-  }
-
   // Normalised residuals (measured - model) / sigma of curve c.
   void residuals(const Model& m, std::size_t c, double* r) const {
+    const auto sr = simulate(m, c);
     std::vector<char> use;
-    const auto md = evaluate(m, c, &use);
+    const auto md = model_on_grid(c, sr, nullptr, &use, &m);
     const Prepared& p = (*curves)[c];
     for (std::size_t i = 0; i < p.z.size(); ++i) r[i] = use[i] ? (p.d[i] - md[i]) / p.sigma : 0.0;
   }
@@ -660,9 +632,9 @@ Gap gap_of(const Evaluator& ev, const Model& m, std::vector<ForceCurve>* model_c
   std::size_t n = 0;
   for (std::size_t c = 0; c < ev.curves->size(); ++c) {
     const Prepared& p = (*ev.curves)[c];
-    sim::SimulationResult sr;
+    const auto sr = ev.simulate(m, c);
     std::vector<char> use;
-    const auto md = ev.evaluate(m, c, &use, &sr);
+    const auto md = ev.model_on_grid(c, sr, nullptr, &use);
     for (std::size_t i = 0; i < p.z.size(); ++i) {
       if (!use[i]) continue;
       const double rf = (p.d[i] - md[i]) * p.k * 1e9;  // nN
@@ -718,7 +690,7 @@ double mean_residual(const Evaluator& ev, const Model& m, Region region) {
   for (std::size_t c = 0; c < ev.curves->size(); ++c) {
     const Prepared& p = (*ev.curves)[c];
     std::vector<char> use;
-    const auto md = ev.evaluate(m, c, &use);
+    const auto md = ev.model_on_grid(c, ev.simulate(m, c), nullptr, &use);
     for (std::size_t i = 0; i < p.z.size(); ++i)
       if (use[i] && p.region[i] == region) {
         s += (p.d[i] - md[i]) * p.k * 1e9;
@@ -810,29 +782,7 @@ Prepared prepare(const ForceCurve& c, const Options& o) {
   b.start_gap_m = std::max(1e-9, p.z_contact - z_lo_app) + margin;
   b.press_travel_m = std::max(1e-9, z_hi - p.z_contact) + margin;
   b.retract_beyond_m.reset();
-  (void)z_lo_ret;
-  // Times of the samples: the file's, else from z and the speeds.
-  const double v_app = b.speed_m_per_s, v_ret = b.retract_speed_m_per_s.value_or(b.speed_m_per_s);
-  if (sa.time_s.size() == sa.size() && sr.time_s.size() == sr.size()) {
-    p.t_app = sa.time_s;
-    p.t_ret = sr.time_s;
-  } else {
-    p.t_app.resize(sa.size());
-    p.t_ret.resize(sr.size());
-    double t = 0.0;
-    for (std::size_t i = 0; i < sa.size(); ++i) {
-      if (i > 0) t += std::fabs(sa.z_m[i] - sa.z_m[i - 1]) / v_app;
-      p.t_app[i] = t;
-    }
-    for (std::size_t i = 0; i < sr.size(); ++i) {
-      if (i > 0) t += std::fabs(sr.z_m[i] - sr.z_m[i - 1]) / v_ret;
-      p.t_ret[i] = t;
-    }
-  }
-  p.spacing_m = std::numeric_limits<double>::infinity();
-  for (std::size_t i = 1; i < p.z.size(); ++i)
-    if (i != p.n_app && p.z[i] != p.z[i - 1]) p.spacing_m = std::min(p.spacing_m, std::fabs(p.z[i] - p.z[i - 1]));
-  if (!std::isfinite(p.spacing_m)) p.spacing_m = 1e-10;
+  p.model_z_min_m = b.start_gap_m - (p.z_contact - z_lo_ret) - 1e-9;
   b.points = std::clamp<std::size_t>(std::min(p.z.size(), o.model_points), 200, 20000);
   b.noise_m = 0.0;
   b.environment = c.meta.environment.empty() ? "air" : c.meta.environment;
@@ -875,7 +825,7 @@ Result diagnose(std::span<const ForceCurve> measured, const Options& options) {
   curves.reserve(measured.size());
   for (const auto& c : measured) curves.push_back(prepare(c, options));
   const bool liquid = curves.front().liquid;
-  Evaluator ev{&curves, &res.simulations, {}};
+  Evaluator ev{&curves, &res.simulations};
 
   // Candidate list for this environment.
   std::vector<const CandidateDef*> cands;
@@ -1008,7 +958,7 @@ Result diagnose(std::span<const ForceCurve> measured, const Options& options) {
       start.alignment.clear();
       for (std::size_t c = 0; c < nc; ++c) {
         std::array<double, 2> al{};
-        (void)ev.evaluate(start, c, nullptr, nullptr, &al);
+        (void)ev.model_on_grid(c, ev.simulate(start, c), &al);
         start.alignment.push_back({al[0] * 1e9, al[1] * 1e9});
       }
       polished = refine(ev, start, options.max_iterations);
@@ -1068,7 +1018,7 @@ Result diagnose(std::span<const ForceCurve> measured, const Options& options) {
   res.final = current_gap;
   {
     std::array<double, 2> al{};
-    (void)ev.evaluate(model, 0, nullptr, nullptr, &al);
+    (void)ev.model_on_grid(0, ev.simulate(model, 0), &al);
     res.nuisance["shift_m"] = al[0];
     res.nuisance["offset_m"] = al[1];
   }
