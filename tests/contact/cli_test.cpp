@@ -235,8 +235,13 @@ TEST(CliTable, HamakerMarkdownAndCsv) {
   EXPECT_NEAR(j["rows"][1]["cells"]["air delta (nm)"]["mean"].get<double>(), 116.33, 1e-9);
   r = run_afm("table hamaker --input '" + (dir / "nope.json").string() + "'");
   EXPECT_EQ(r.exit_code, 2);
-  r = run_afm("table friction --input x.json");
+  // `table friction` is the friction code's table: a missing input is an input error.
+  r = run_afm("table friction --input '" + (dir / "x.json").string() + "'");
+  EXPECT_EQ(r.exit_code, 2);
+  EXPECT_NE(r.err.find("x.json"), std::string::npos) << r.err;
+  r = run_afm("table unicorns --input x.json");
   EXPECT_EQ(r.exit_code, 1);
+  EXPECT_NE(r.err.find("expected hamaker, pulloff or friction"), std::string::npos) << r.err;
   std::filesystem::remove_all(dir);
 }
 
