@@ -1,8 +1,10 @@
 #include "cli_common.hpp"
 
 #include <cmath>
+#include <cstdlib>
 #include <iostream>
 #include <map>
+#include <sstream>
 
 #include <fmt/format.h>
 
@@ -174,6 +176,64 @@ int run_selected(CLI::App& app) {
     return kUsage;
   }
   return chosen();
+}
+
+std::string group_key(const std::vector<std::string>& fields, const std::string& file,
+                      const Metadata& m) {
+  std::string key;
+  for (const auto& f : fields) {
+    std::string v;
+    if (f == "sample") v = m.sample;
+    else if (f == "probe") v = m.probe;
+    else if (f == "environment") v = m.environment;
+    else if (f == "file") v = file;
+    else if (auto it = m.extra.find(f); it != m.extra.end()) v = it->second;
+    if (v.empty()) v = "(none)";
+    key += (key.empty() ? "" : "/") + v;
+  }
+  return key;
+}
+
+std::vector<std::string> split_group_fields(const std::string& s) {
+  std::vector<std::string> out;
+  std::stringstream ss(s);
+  std::string f;
+  while (std::getline(ss, f, ',')) {
+    if (f.empty()) throw InvalidArgument("--group-by: empty field in '" + s + "'");
+    out.push_back(f);
+  }
+  if (out.empty()) throw InvalidArgument("--group-by: give sample, probe, environment, file or a key");
+  return out;
+}
+
+namespace fs = std::filesystem;
+
+namespace {
+bool has_thesis_inputs(const fs::path& d) {
+  std::error_code ec;
+  return fs::is_regular_file(d / "table_3_4_3_5_measurement_inputs.csv", ec);
+}
+
+}  // namespace
+
+// --data, $AFM_DATA_DIR/thesis, ./data/thesis, the source tree's data/thesis, and
+// <prefix>/share/afm/thesis next to the executable.
+std::filesystem::path find_thesis_data_dir(const std::string& flag, std::vector<std::string>& tried) {
+  if (!flag.empty()) return flag;
+  std::vector<fs::path> candidates;
+  if (const char* env = std::getenv("AFM_DATA_DIR"); env && *env) candidates.push_back(fs::path(env) / "thesis");
+  candidates.push_back(fs::path("data") / "thesis");
+#ifdef AFM_SOURCE_DATA_DIR
+  candidates.push_back(fs::path(AFM_SOURCE_DATA_DIR) / "thesis");
+#endif
+  std::error_code ec;
+  const fs::path exe = fs::read_symlink("/proc/self/exe", ec);
+  if (!ec) candidates.push_back(exe.parent_path().parent_path() / "share" / "afm" / "thesis");
+  for (const auto& c : candidates) {
+    tried.push_back(c.string());
+    if (has_thesis_inputs(c)) return c;
+  }
+  return {};
 }
 
 }  // namespace afm::cli

@@ -3,6 +3,7 @@
 // costs the results of the good ones.
 #pragma once
 
+#include <filesystem>
 #include <functional>
 #include <optional>
 #include <string>
@@ -68,6 +69,19 @@ nlohmann::json metadata_json(const Metadata& m);
 
 /// Formats a value for humans: "0.485 N/m", "45.1 nm/V", or "-" when absent.
 std::string human(const std::optional<double>& v, double unit, const char* suffix, int digits = 4);
+
+/// The --group-by key of a curve (afm pulloff, afm plot pulloff, afm report): each field is
+/// sample, probe, environment, file, or any other metadata key the file carries (native
+/// "# key: value" lines); values joined by "/", "(none)" for an absent one.
+std::string group_key(const std::vector<std::string>& fields, const std::string& file, const Metadata& m);
+/// Splits a --group-by value ("sample,environment"); InvalidArgument on an empty field.
+std::vector<std::string> split_group_fields(const std::string& s);
+
+/// The thesis tables folder (afm reproduce thesis, afm plot hamaker, afm report --thesis):
+/// `flag` when given, else $AFM_DATA_DIR/thesis, ./data/thesis, the source tree's
+/// data/thesis, <prefix>/share/afm/thesis next to the executable. Empty when none holds
+/// the inputs; `tried` lists the candidates.
+std::filesystem::path find_thesis_data_dir(const std::string& flag, std::vector<std::string>& tried);
 
 /// Registers a subcommand's action; main() runs the one that was selected.
 using Action = std::function<int()>;

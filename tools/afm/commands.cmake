@@ -2,6 +2,7 @@ list(APPEND AFM_TOOL_SOURCES
   afm/inspect_cmd.cpp
   afm/convert_cmd.cpp
   afm/plot_cmd.cpp
+  afm/plot_common.cpp
   afm/report_cmd.cpp
   afm/pulloff_cmd.cpp
   afm/dem_cmd.cpp
@@ -17,4 +18,7 @@ list(APPEND AFM_TOOL_SOURCES
 )
 # afm reproduce thesis finds data/thesis/ of the source tree when run from elsewhere.
 set_source_files_properties(afm/reproduce_cmd.cpp PROPERTIES
+  COMPILE_DEFINITIONS "AFM_SOURCE_DATA_DIR=\"${PROJECT_SOURCE_DIR}/data\"")
+# afm plot hamaker / afm report --thesis find it the same way (cli_common.cpp).
+set_source_files_properties(afm/cli_common.cpp PROPERTIES
   COMPILE_DEFINITIONS "AFM_SOURCE_DATA_DIR=\"${PROJECT_SOURCE_DIR}/data\"")

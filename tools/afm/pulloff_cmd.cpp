@@ -55,36 +55,6 @@ struct FileOutput {
   std::vector<FileError> errors;
 };
 
-// The group key of a curve: each comma-separated field is sample, probe, environment,
-// file, or any other metadata key the file carries (native "# key: value" lines).
-std::string group_key(const std::vector<std::string>& fields, const std::string& file,
-                      const Metadata& m) {
-  std::string key;
-  for (const auto& f : fields) {
-    std::string v;
-    if (f == "sample") v = m.sample;
-    else if (f == "probe") v = m.probe;
-    else if (f == "environment") v = m.environment;
-    else if (f == "file") v = file;
-    else if (auto it = m.extra.find(f); it != m.extra.end()) v = it->second;
-    if (v.empty()) v = "(none)";
-    key += (key.empty() ? "" : "/") + v;
-  }
-  return key;
-}
-
-std::vector<std::string> split_fields(const std::string& s) {
-  std::vector<std::string> out;
-  std::stringstream ss(s);
-  std::string f;
-  while (std::getline(ss, f, ',')) {
-    if (f.empty()) throw InvalidArgument("--group-by: empty field in '" + s + "'");
-    out.push_back(f);
-  }
-  if (out.empty()) throw InvalidArgument("--group-by: give sample, probe, environment, file or a key");
-  return out;
-}
-
 CurveRecord make_record(const std::string& file, std::size_t index, const ForceCurve& c,
                         const adhesion::PulloffOptions& po, const std::vector<std::string>& fields) {
   CurveRecord rec;
@@ -266,7 +236,7 @@ int run_pulloff(const PulloffCmdOptions& o) {
     mo.fixed_components = n;
   }
   mo.validate();
-  const auto fields = split_fields(o.group_by);
+  const auto fields = split_group_fields(o.group_by);
   (void)o.in.read_options();  // bad overrides are a usage error before any work
 
   unsigned hw = std::max(1u, std::thread::hardware_concurrency());

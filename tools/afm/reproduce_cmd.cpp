@@ -16,6 +16,7 @@
 #include "cli_common.hpp"
 #include "commands.hpp"
 #include "contact_cli.hpp"
+#include "plot_common.hpp"
 
 namespace afm::cli {
 
@@ -31,31 +32,6 @@ struct ReproduceOptions {
   bool no_mc = false;
   bool json = false;
 };
-
-bool has_inputs(const fs::path& d) {
-  std::error_code ec;
-  return fs::is_regular_file(d / "table_3_4_3_5_measurement_inputs.csv", ec);
-}
-
-// --data, $AFM_DATA_DIR/thesis, ./data/thesis, the source tree's data/thesis, and
-// <prefix>/share/afm/thesis next to the executable.
-fs::path find_data_dir(const std::string& flag, std::vector<std::string>& tried) {
-  if (!flag.empty()) return flag;
-  std::vector<fs::path> candidates;
-  if (const char* env = std::getenv("AFM_DATA_DIR"); env && *env) candidates.push_back(fs::path(env) / "thesis");
-  candidates.push_back(fs::path("data") / "thesis");
-#ifdef AFM_SOURCE_DATA_DIR
-  candidates.push_back(fs::path(AFM_SOURCE_DATA_DIR) / "thesis");
-#endif
-  std::error_code ec;
-  const fs::path exe = fs::read_symlink("/proc/self/exe", ec);
-  if (!ec) candidates.push_back(exe.parent_path().parent_path() / "share" / "afm" / "thesis");
-  for (const auto& c : candidates) {
-    tried.push_back(c.string());
-    if (has_inputs(c)) return c;
-  }
-  return {};
-}
 
 std::string base_column(const std::string& c) {
   const auto p = c.find("_u95");
@@ -180,29 +156,17 @@ nlohmann::json report_json(const thesis::Report& rep) {
 }
 
 int run_reproduce_thesis(const ReproduceOptions& o) {
-  std::vector<std::string> tried;
-  const fs::path dir = find_data_dir(o.data, tried);
-  if (dir.empty()) {
-    std::string t;
-    for (const auto& s : tried) t += (t.empty() ? "" : ", ") + s;
-    throw InvalidArgument("reproduce thesis: data/thesis/ not found (tried " + t + "); give --data DIR");
-  }
-  const thesis::ThesisData data = thesis::load(dir);
   thesis::ReproduceOptions ro;
   ro.monte_carlo = !o.no_mc;
   ro.mc.draws = o.draws;
   ro.mc.seed = o.seed;
-  const thesis::Report rep = thesis::reproduce(data, ro);
-
   // The measurement-campaign chain (hook): the pull-off statistics of data/thesis-campaign/
   // in place of Table 3.4's deflections. Informational; does not change the exit code.
-  std::optional<thesis::Report> campaign;
-  std::vector<std::string> unmatched;
-  if (!o.campaign_pulloff.empty()) {
-    const auto groups = contact::read_pulloff_result(o.campaign_pulloff);
-    const auto rows = thesis::with_pulloff_groups(data.inputs, groups, "air", &unmatched);
-    campaign = thesis::reproduce_from_inputs(data, rows, ro, "pull-off result " + o.campaign_pulloff, false);
-  }
+  const ThesisRun run = run_thesis(o.data, o.campaign_pulloff, ro);
+  const fs::path& dir = run.dir;
+  const thesis::Report& rep = run.report;
+  const std::optional<thesis::Report>& campaign = run.campaign;
+  const std::vector<std::string>& unmatched = run.unmatched;
   const fs::path campaign_dir = dir.parent_path() / "thesis-campaign";
   std::error_code ec;
   const bool campaign_data = fs::is_directory(campaign_dir, ec);

@@ -17,12 +17,14 @@
 #include <filesystem>
 #include <iostream>
 #include <random>
+#include <sstream>
 #include <string>
 #include <vector>
 
 #include <fmt/format.h>
 
 #include "afm/adhesion.hpp"
+#include "afm/io.hpp"
 #include "afm/stats.hpp"
 
 namespace {
@@ -64,20 +66,69 @@ void write_gz(const std::filesystem::path& path, const std::string& text) {
   if (gzclose(f) != Z_OK) throw std::runtime_error("error closing " + path.string());
 }
 
+// --force-map DIR: the 8 x 8 synthetic force map of data/samples/force-map-8x8/ (one
+// native file per grid point, grid_ix/grid_iy/position_x/position_y metadata, 0.5 um
+// pitch). Known adhesion pattern: pull-off deflection 40 nm inside a disk of radius 2.5
+// cells around (3.5, 3.5) (a "particle"), 10 nm outside; cell (7, 0) has no adhesion
+// (pull-off 0: the analysis flags no_adhesion) and cell (0, 7) has no retract segment
+// (segment_missing), so a map shows two failed (NaN) cells.
+int write_force_map(const std::filesystem::path& out, std::uint64_t seed) {
+  std::filesystem::create_directories(out);
+  Rng rng(seed);
+  constexpr std::size_t n = 8;
+  for (std::size_t iy = 0; iy < n; ++iy) {
+    for (std::size_t ix = 0; ix < n; ++ix) {
+      const double rx = static_cast<double>(ix) - 3.5, ry = static_cast<double>(iy) - 3.5;
+      const bool particle = rx * rx + ry * ry <= 2.5 * 2.5;
+      afm::adhesion::SyntheticCurveSpec spec;
+      spec.points_per_segment = 300;
+      spec.spring_constant_N_per_m = 0.485;
+      spec.pulloff_deflection_m = (ix == 7 && iy == 0) ? 0.0 : (particle ? 40e-9 : 10e-9);
+      spec.retract = !(ix == 0 && iy == 7);
+      spec.snap_in_deflection_m = 3e-9;
+      spec.noise_m = 0.1e-9;
+      auto curve = afm::adhesion::synthetic_curve(spec, rng.next());
+      afm::GridPosition g;
+      g.index = iy * n + ix;
+      g.ix = ix;
+      g.iy = iy;
+      g.nx = n;
+      g.ny = n;
+      g.x_m = 0.5e-6 * static_cast<double>(ix);
+      g.y_m = 0.5e-6 * static_cast<double>(iy);
+      curve.meta.grid = g;
+      curve.meta.tip_radius_m = 20e-9;
+      curve.meta.probe = "Si3N4";
+      curve.meta.sample = "synthetic map";
+      curve.meta.environment = "air";
+      curve.meta.extra["note"] = fmt::format(
+          "afm_gen_campaign --force-map seed {}; generated pull-off deflection {} nm", seed,
+          spec.pulloff_deflection_m * 1e9);
+      std::ostringstream text;
+      afm::io::write_native(curve, text);
+      write_gz(out / fmt::format("map_{}_{}.csv.gz", ix, iy), text.str());
+    }
+  }
+  std::cout << "wrote " << n * n << " force-map curves to " << out.string() << " (seed " << seed << ")\n";
+  return 0;
+}
+
 }  // namespace
 
 int main(int argc, char** argv) {
-  std::filesystem::path out;
+  std::filesystem::path out, force_map;
   std::uint64_t seed = 2012;
   for (int i = 1; i < argc; ++i) {
     const std::string a = argv[i];
     if (a == "--out" && i + 1 < argc) out = argv[++i];
+    else if (a == "--force-map" && i + 1 < argc) force_map = argv[++i];
     else if (a == "--seed" && i + 1 < argc) seed = std::stoull(argv[++i]);
     else {
-      std::cerr << "usage: afm_gen_campaign --out DIR [--seed N]\n";
+      std::cerr << "usage: afm_gen_campaign --out DIR [--seed N] | --force-map DIR [--seed N]\n";
       return 1;
     }
   }
+  if (!force_map.empty()) return write_force_map(force_map, seed);
   if (out.empty()) {
     std::cerr << "usage: afm_gen_campaign --out DIR [--seed N]\n";
     return 1;

@@ -167,7 +167,27 @@ void apply_key(Metadata& m, const std::string& key, const std::string& value,
   else if (key == "software") m.software = value;
   else if (key == "date") m.date = value;
   else if (key == "time") m.time = value;
-  else m.extra[key] = value;
+  else if (key == "grid_index" || key == "grid_ix" || key == "grid_iy" || key == "grid_nx" ||
+           key == "grid_ny") {
+    // Force-map position, as write_native writes it (round trip).
+    const double v = q(d::none);
+    if (!(v >= 0.0) || v > 1e9 || v != std::floor(v)) {
+      FileLocation where;
+      where.line = line;
+      where.entry = "metadata key '" + key + "'";
+      throw ParseError(file, where, "expected a grid index (integer >= 0), found '" + value + "'");
+    }
+    if (!m.grid) m.grid = GridPosition{};
+    const auto n = static_cast<std::size_t>(v);
+    if (key == "grid_index") m.grid->index = n;
+    else if (key == "grid_ix") m.grid->ix = n;
+    else if (key == "grid_iy") m.grid->iy = n;
+    else if (key == "grid_nx") m.grid->nx = n;
+    else m.grid->ny = n;
+  } else if (key == "position_x" || key == "position_y") {
+    if (!m.grid) m.grid = GridPosition{};
+    (key == "position_x" ? m.grid->x_m : m.grid->y_m) = q(d::length, "um");
+  } else m.extra[key] = value;
 }
 
 // "probe: PC   sample: PC" style lines hold several keys; split on "  key:" runs.
@@ -456,6 +476,8 @@ void write_native(const ForceCurve& c, std::ostream& out) {
     out << "# grid_index: " << m.grid->index << "\n";
     if (m.grid->ix) out << "# grid_ix: " << *m.grid->ix << "\n";
     if (m.grid->iy) out << "# grid_iy: " << *m.grid->iy << "\n";
+    if (m.grid->nx) out << "# grid_nx: " << *m.grid->nx << "\n";
+    if (m.grid->ny) out << "# grid_ny: " << *m.grid->ny << "\n";
     q("position_x", m.grid->x_m, 1e-6, "um");
     q("position_y", m.grid->y_m, 1e-6, "um");
   }

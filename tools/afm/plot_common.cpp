@@ -1,0 +1,159 @@
+#include "plot_common.hpp"
+
+#include <algorithm>
+#include <fstream>
+#include <iterator>
+#include <map>
+
+#include <fmt/format.h>
+#include <nlohmann/json.hpp>
+
+#include "afm/error.hpp"
+#include "afm/hamaker.hpp"
+
+namespace afm::cli {
+
+namespace {
+
+// The curves of an `afm pulloff --json` result (keys in docs/adhesion.md).
+void read_pulloff_json(const std::string& path, PulloffPass& out, std::map<std::string, std::size_t>& at,
+                       std::vector<std::vector<std::optional<double>>>& forces) {
+  std::ifstream f(path, std::ios::binary);
+  if (!f) throw ParseError(path, {}, "cannot open the result file");
+  const std::string text((std::istreambuf_iterator<char>(f)), std::istreambuf_iterator<char>());
+  nlohmann::json j;
+  try {
+    j = nlohmann::json::parse(text);
+  } catch (const nlohmann::json::parse_error& e) {
+    FileLocation w;
+    w.byte_offset = e.byte;
+    throw ParseError(path, w, std::string("not valid JSON (") + e.what() + ")");
+  }
+  auto curves = j.find("curves");
+  if (curves == j.end() || !curves->is_array()) {
+    FileLocation w;
+    w.entry = "curves";
+    throw ParseError(path, w, "expected an `afm pulloff --json` result with a curves array, found none");
+  }
+  std::size_t i = 0;
+  for (const auto& c : *curves) {
+    const std::string where = fmt::format("curves[{}]", i++);
+    auto need = [&](const char* key) -> const nlohmann::json& {
+      auto it = c.find(key);
+      if (it == c.end()) {
+        FileLocation w;
+        w.entry = where + "." + key;
+        throw ParseError(path, w, "expected the key, found none");
+      }
+      return *it;
+    };
+    const std::string group = need("group").is_string() ? need("group").get<std::string>() : std::string("(none)");
+    auto [it, fresh] = at.emplace(group, out.groups.size());
+    if (fresh) {
+      out.groups.push_back({group, {}, {}, 0});
+      forces.emplace_back();
+    }
+    ++out.curves;
+    auto& g = out.groups[it->second];
+    const auto& d = need("pulloff_deflection_m");
+    if (!need("ok").is_boolean() || !need("ok").get<bool>() || !d.is_number()) {
+      ++g.rejected;
+      continue;
+    }
+    g.deflection_m.push_back(d.get<double>());
+    const auto& fo = need("pulloff_force_N");
+    forces[it->second].push_back(fo.is_number() ? std::optional<double>(fo.get<double>()) : std::nullopt);
+  }
+}
+
+}  // namespace
+
+PulloffPass collect_pulloffs(const InputOptions& in, const std::string& group_by,
+                             const adhesion::PulloffOptions& po, std::optional<figures::MapQuantity> map_quantity,
+                             const CurveVisitor& on_curve) {
+  const auto fields = split_group_fields(group_by);
+  PulloffPass out;
+  std::map<std::string, std::size_t> at;
+  std::vector<std::vector<std::optional<double>>> forces;
+  std::optional<figures::ForceMapBuilder> map;
+  if (map_quantity) map.emplace(*map_quantity, po);
+  InputOptions curves_in = in;
+  curves_in.files.clear();
+  for (const auto& f : in.files) {
+    if (f.size() > 5 && f.compare(f.size() - 5, 5, ".json") == 0) {
+      try {
+        read_pulloff_json(f, out, at, forces);
+        out.inputs.push_back(f);
+      } catch (const Error& e) {
+        out.errors.push_back({f, e.what()});
+      }
+    } else {
+      curves_in.files.push_back(f);
+    }
+  }
+  std::string last_file;
+  if (!curves_in.files.empty()) {
+    for_each_curve(
+        curves_in,
+        [&](const std::string& file, std::size_t index, ForceCurve& c) {
+          if (file != last_file) {
+            out.inputs.push_back(file);
+            last_file = file;
+          }
+          ++out.curves;
+          const std::string key = group_key(fields, file, c.meta);
+          auto [it, fresh] = at.emplace(key, out.groups.size());
+          if (fresh) {
+            out.groups.push_back({key, {}, {}, 0});
+            forces.emplace_back();
+          }
+          auto& g = out.groups[it->second];
+          try {
+            const auto r = adhesion::analyze_pulloff(c, po);
+            if (r.ok()) {
+              g.deflection_m.push_back(*r.pulloff_deflection_m);
+              forces[it->second].push_back(r.pulloff_force_N);
+            } else {
+              ++g.rejected;
+            }
+          } catch (const MissingMetadata&) {
+            ++g.rejected;
+          }
+          if (c.meta.grid) {
+            ++out.with_grid;
+            if (map) map->add(c);
+          }
+          if (on_curve) on_curve(file, index, c);
+        },
+        out.errors);
+  }
+  for (std::size_t i = 0; i < out.groups.size(); ++i) {
+    const auto& f = forces[i];
+    const bool all = !f.empty() && std::all_of(f.begin(), f.end(), [](const auto& v) { return v.has_value(); });
+    if (all)
+      for (const auto& v : f) out.groups[i].force_N.push_back(*v);
+  }
+  if (map && out.with_grid > 0 && out.with_grid == out.curves) out.map = std::move(map);
+  return out;
+}
+
+ThesisRun run_thesis(const std::string& data_dir, const std::string& campaign_pulloff,
+                     const thesis::ReproduceOptions& ro) {
+  std::vector<std::string> tried;
+  const auto dir = find_thesis_data_dir(data_dir, tried);
+  if (dir.empty()) {
+    std::string t;
+    for (const auto& s : tried) t += (t.empty() ? "" : ", ") + s;
+    throw InvalidArgument("reproduce thesis: data/thesis/ not found (tried " + t + "); give --data DIR");
+  }
+  ThesisRun run{dir, thesis::load(dir), {}, std::nullopt, {}};
+  run.report = thesis::reproduce(run.data, ro);
+  if (!campaign_pulloff.empty()) {
+    const auto groups = contact::read_pulloff_result(campaign_pulloff);
+    const auto rows = thesis::with_pulloff_groups(run.data.inputs, groups, "air", &run.unmatched);
+    run.campaign = thesis::reproduce_from_inputs(run.data, rows, ro, "pull-off result " + campaign_pulloff, false);
+  }
+  return run;
+}
+
+}  // namespace afm::cli

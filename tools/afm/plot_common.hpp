@@ -1,0 +1,52 @@
+// Pieces `afm plot` and `afm report` share: one pass over the input curves that runs the
+// pull-off analysis (as `afm pulloff`, grouped by --group-by) and fills a force map when
+// the curves carry grid positions; the thesis reproduction the Hamaker chart is drawn from.
+#pragma once
+
+#include <filesystem>
+#include <functional>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "afm/adhesion.hpp"
+#include "afm/figures.hpp"
+#include "afm/thesis.hpp"
+#include "cli_common.hpp"
+
+namespace afm::cli {
+
+struct PulloffPass {
+  std::vector<figures::PulloffGroupData> groups;  ///< in order of first appearance
+  std::vector<FileError> errors;
+  std::size_t curves = 0;     ///< curves read (analysed or not)
+  std::size_t with_grid = 0;  ///< curves with a grid position
+  std::optional<figures::ForceMapBuilder> map;  ///< when every curve has a grid position
+  std::vector<std::string> inputs;  ///< files that gave at least one curve
+};
+
+/// Reads every curve of `in` (or an `afm pulloff --json` result: files ending in .json),
+/// analyses each (adhesion::analyze_pulloff), groups by `group_by` (group_key) and, when
+/// `map_quantity` is given, builds a force map of the curves with grid positions. A curve
+/// without k keeps its deflection; the group's forces are kept only when all have one.
+/// `on_curve`, when set, also sees every curve read (after the analysis).
+using CurveVisitor = std::function<void(const std::string& file, std::size_t index, ForceCurve& c)>;
+PulloffPass collect_pulloffs(const InputOptions& in, const std::string& group_by,
+                             const adhesion::PulloffOptions& po,
+                             std::optional<figures::MapQuantity> map_quantity = std::nullopt,
+                             const CurveVisitor& on_curve = {});
+
+/// The thesis reproduction and, with a campaign pull-off JSON, the campaign chain (air
+/// rows), as `afm reproduce thesis` computes them.
+struct ThesisRun {
+  std::filesystem::path dir;
+  thesis::ThesisData data;
+  thesis::Report report;
+  std::optional<thesis::Report> campaign;
+  std::vector<std::string> unmatched;  ///< rows kept from Table 3.4 (no campaign group)
+};
+/// InvalidArgument when the folder is not found.
+ThesisRun run_thesis(const std::string& data_dir, const std::string& campaign_pulloff,
+                     const thesis::ReproduceOptions& options);
+
+}  // namespace afm::cli
