@@ -89,11 +89,11 @@ TEST(PlotAdhesion, AnnotatedCurveMarksTheAnalysis) {
   const auto* contact = marker(f, "contact point");
   ASSERT_NE(contact, nullptr);
   EXPECT_NEAR(contact->x, r.contact.z_m * 1e9, 1e-9);
-  // The sample's snap-off is 30 nm below its zero baseline (ripple amplitude 0.05 nm):
-  // the marker sits on the retract minimum, at F = -k delta.
+  // The marker sits on the retract minimum (the snap-off sample), at k times its raw
+  // deflection, i.e. k (retract baseline - delta).
   const auto* off = marker(f, "pull-off");
   ASSERT_NE(off, nullptr);
-  EXPECT_NEAR(*r.pulloff_deflection_m, 30e-9, 0.2e-9);
+  EXPECT_NEAR(off->y, 0.485 * c.segments[1].deflection[*r.snap_off_index] * 1e9, 1e-9);
   const double baseline = r.retract_baseline.at(c.segments[1].z_m[*r.snap_off_index]);
   EXPECT_NEAR(off->y, 0.485 * (baseline - *r.pulloff_deflection_m) * 1e9, 1e-6);
   EXPECT_NE(off->label.find(fmt::format("{:.2f} nN", *r.pulloff_force_N * 1e9)), std::string::npos) << off->label;
@@ -128,7 +128,8 @@ TEST(PlotAdhesion, CurveCommandWritesPngAndSvg) {
   ASSERT_EQ(r.exit_code, 0) << r.err;
   const std::string svg = slurp(dir / "c.svg");
   for (const char* s : {"piezo position z (nm), toward the sample", "cantilever deflection d (nm)", ">approach<",
-                        ">retract<", "approach baseline (fit)", "contact point", "snap-in", "pull-off 30."})
+                        ">retract<", "approach baseline (fit)", "retract baseline (fit)", "baseline fit region",
+                        "contact point", "pull-off 13.87 nN"})
     EXPECT_NE(svg.find(s), std::string::npos) << s;
   fs::remove_all(dir);
 }

@@ -129,7 +129,7 @@ int run_plot_map(const PlotMapOptions& o) {
   for_each_curve(o.in, [&](const std::string&, std::size_t, ForceCurve& c) { map.add(c); }, errors);
   if (map.curves() == 0) {
     report_errors(errors);
-    throw InvalidArgument("plot map: no force-map curve (with a grid position) in the input");
+    throw Error("plot map: no force-map curve (with a grid position) in the input");
   }
   plot::render(map.heat_map(), o.output, {o.width, o.height});
   fmt::print("{} x {} map of {} curves\n", map.nx(), map.ny(), map.curves());

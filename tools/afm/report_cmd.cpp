@@ -37,7 +37,9 @@ std::string num(double v, int digits) { return fmt::format("{:.{}f}", v, digits)
 void curve_sections(report::Document& doc, const ReportOptions& o, std::vector<FileError>& errors,
                     std::size_t& ok_files) {
   report::Table summary;
-  summary.caption = "Input curves (the first 50 of each file)";
+  summary.caption = "Input curves";
+  constexpr std::size_t kMaxRows = 20;
+  std::size_t not_listed = 0;
   summary.header = {"file", "format", "curve", "segments", "points", "k (N/m)", "sensitivity (nm/V)",
                     "tip radius (nm)"};
   struct Pending {
@@ -52,7 +54,9 @@ void curve_sections(report::Document& doc, const ReportOptions& o, std::vector<F
   const PulloffPass pass = collect_pulloffs(
       o.in, o.group_by, adhesion::PulloffOptions{}, figures::parse_map_quantity(o.quantity),
       [&](const std::string& file, std::size_t index, ForceCurve& c) {
-        if (index < 50) {
+        if (summary.rows.size() >= kMaxRows) {
+          ++not_listed;
+        } else {
           summary.rows.push_back({file, c.meta.format, std::to_string(index), std::to_string(c.segments.size()),
                                   std::to_string(c.total_points()), fmt_opt(c.meta.spring_constant_N_per_m, 1.0),
                                   fmt_opt(c.meta.deflection_sensitivity_m_per_V, 1e-9),
@@ -71,6 +75,8 @@ void curve_sections(report::Document& doc, const ReportOptions& o, std::vector<F
   ok_files = pass.inputs.size();
   doc.heading("Inputs");
   doc.table(summary);
+  if (not_listed > 0)
+    doc.paragraph(fmt::format("... and {} more curves (the table lists the first {}).", not_listed, kMaxRows));
 
   if (!to_draw.empty()) doc.heading("Force curves");
   for (auto& p : to_draw) {

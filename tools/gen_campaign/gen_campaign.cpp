@@ -68,8 +68,8 @@ void write_gz(const std::filesystem::path& path, const std::string& text) {
 
 // --force-map DIR: the 8 x 8 synthetic force map of data/samples/force-map-8x8/ (one
 // native file per grid point, grid_ix/grid_iy/position_x/position_y metadata, 0.5 um
-// pitch). Known adhesion pattern: pull-off deflection 40 nm inside a disk of radius 2.5
-// cells around (3.5, 3.5) (a "particle"), 10 nm outside; cell (7, 0) has no adhesion
+// pitch). Known adhesion pattern: pull-off deflection 40 nm on the
+// central 4 x 4 cells (centres within 2.5 cells of (3.5, 3.5): a "particle"), 10 nm elsewhere; cell (7, 0) has no adhesion
 // (pull-off 0: the analysis flags no_adhesion) and cell (0, 7) has no retract segment
 // (segment_missing), so a map shows two failed (NaN) cells.
 int write_force_map(const std::filesystem::path& out, std::uint64_t seed) {

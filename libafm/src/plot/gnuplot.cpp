@@ -269,7 +269,7 @@ std::string script(const HeatMap& m, const std::filesystem::path& out, const Ren
     << quote(m.y_label) << "\nset cblabel " << quote(m.colorbar_label) << "\n";
   // NaN cells stay blank; no "set datafile missing", which would drop the points and
   // break the grid that "with image" needs.
-  s << "set size ratio -1\nset tics out\nunset key\n";
+  s << "set size ratio -1\nset tics out\nunset key\nset rmargin 14\n";  // room for the colour bar label
   // Perceptually uniform (viridis-like) palette.
   s << "set palette defined (0 '#440154', 1 '#3b528b', 2 '#21918c', 3 '#5ec962', 4 '#fde725')\n";
   s << "set xrange [" << num(m.x0 - 0.5 * m.dx) << ":" << num(m.x0 + (m.nx - 0.5) * m.dx) << "]\n";
