@@ -2,6 +2,7 @@ list(APPEND AFM_TOOL_SOURCES
   afm/inspect_cmd.cpp
   afm/convert_cmd.cpp
   afm/plot_cmd.cpp
+  afm/plot_model_cmd.cpp
   afm/report_cmd.cpp
   afm/pulloff_cmd.cpp
   afm/dem_cmd.cpp

@@ -3,10 +3,18 @@
 // commands.cmake.
 #pragma once
 
+#include <functional>
 #include <string>
 #include <vector>
 
 #include <CLI/CLI.hpp>
+
+namespace afm::dem {
+struct PulloffScenario;
+}
+namespace afm::diagnose {
+struct Result;
+}
 
 namespace afm::cli {
 
@@ -27,5 +35,13 @@ void setup_friction(CLI::App& app);
 /// `afm table friction` and `afm friction table`: the Table A.2-style friction table.
 int run_friction_table(const std::vector<std::string>& inputs, const std::string& format, int digits);
 void setup_diagnose(CLI::App& app);
+/// `afm plot friction|dem|diagnose` (plot_model_cmd.cpp), added by setup_plot().
+void add_plot_model_subcommands(CLI::App& plot);
+/// The scenario flags of `afm dem` (--config, --from-curve, --speed, ...) on `sub`; the
+/// returned function builds the scenario from them (dem_cmd.cpp).
+std::function<dem::PulloffScenario()> add_dem_scenario_options(CLI::App* sub);
+/// Draws a diagnosis figure (measured vs model per stage, residuals) into `output`
+/// (plot_model_cmd.cpp; used by `afm diagnose --plot` and `afm plot diagnose`).
+void render_diagnosis_plot(const diagnose::Result& r, const std::string& title, const std::string& output);
 
 }  // namespace afm::cli

@@ -144,47 +144,33 @@ struct ConvergenceOptions {
 };
 
 int run_convergence(const ConvergenceOptions& o) {
-  dem::PulloffScenario base = o.sc.build();
-  base.model = dem::CantileverModel::three_particle;
-  dem::PulloffScenario ideal = base;
-  ideal.model = dem::CantileverModel::ideal_spring;
-  const dem::PulloffRun ref = dem::run_pulloff(ideal);
-  const double ref_d = ref.pulloff_deflection_m;
-  nlohmann::json rows = nlohmann::json::array();
-  if (!o.json) {
-    fmt::print("Pull-off deflection vs piezo/tip particle stiffness (thesis Fig. 5.6)\n");
-    fmt::print("ideal spring (k = {:.4g} N/m): {:.4f} nm  [{} steps, {:.2f} s]\n", base.cantilever_stiffness_N_per_m,
-               ref_d * 1e9, ref.steps, ref.wall_s);
-    fmt::print("{:>14} {:>12} {:>18} {:>16} {:>12} {:>9}\n", "stiffness N/m", "dt ns", "pull-off defl. nm",
-               "ratio to ideal", "steps", "wall s");
-  }
-  for (double K : o.stiffness) {
+  for (double K : o.stiffness)
     if (!(K > 0)) throw InvalidArgument(fmt::format("--stiffness: {} is not positive", K));
-    dem::PulloffScenario s = base;
-    s.piezo_tip_stiffness_N_per_m = K;
-    // Keep the tip-wall contact (k_n = 2K) resolved: dt <= t_c/50, with a 10 % margin.
-    const double R = 0.5 * s.particle_diameter_m;
-    const double m = s.particle_density_kg_per_m3 * 4.0 / 3.0 * forces::kPi * R * R * R;
-    const double limit = forces::contact_duration(m, s.contact_stiffness()) / 50.0;
-    s.time_step_s = std::min(s.time_step_s, 0.9 * limit);
-    const dem::PulloffRun r = dem::run_pulloff(s);
-    const double ratio = r.pulloff_deflection_m / ref_d;
-    rows.push_back({{"piezo_tip_stiffness_N_per_m", K},
-                    {"time_step_s", s.time_step_s},
-                    {"pulloff_deflection_m", r.pulloff_deflection_m},
-                    {"ratio_to_ideal_spring", ratio},
-                    {"steps", r.steps},
-                    {"wall_s", r.wall_s}});
-    if (!o.json)
-      fmt::print("{:>14.4g} {:>12.4g} {:>18.4f} {:>16.5f} {:>12} {:>9.2f}\n", K, s.time_step_s * 1e9,
-                 r.pulloff_deflection_m * 1e9, ratio, r.steps, r.wall_s);
-  }
+  const dem::ConvergenceStudy st = dem::convergence_study(o.sc.build(), o.stiffness);
+  const double ref_d = st.ideal_spring_pulloff_deflection_m;
   if (o.json) {
+    nlohmann::json rows = nlohmann::json::array();
+    for (const auto& p : st.points)
+      rows.push_back({{"piezo_tip_stiffness_N_per_m", p.piezo_tip_stiffness_N_per_m},
+                      {"time_step_s", p.time_step_s},
+                      {"pulloff_deflection_m", p.pulloff_deflection_m},
+                      {"ratio_to_ideal_spring", p.ratio_to_ideal_spring},
+                      {"steps", p.steps},
+                      {"wall_s", p.wall_s}});
     nlohmann::json j;
     j["ideal_spring_pulloff_deflection_m"] = ref_d;
     j["rows"] = rows;
     std::cout << j.dump(2) << "\n";
+    return kOk;
   }
+  fmt::print("Pull-off deflection vs piezo/tip particle stiffness (thesis Fig. 5.6)\n");
+  fmt::print("ideal spring (k = {:.4g} N/m): {:.4f} nm  [{} steps, {:.2f} s]\n", st.cantilever_stiffness_N_per_m,
+             ref_d * 1e9, st.ideal_spring_steps, st.ideal_spring_wall_s);
+  fmt::print("{:>14} {:>12} {:>18} {:>16} {:>12} {:>9}\n", "stiffness N/m", "dt ns", "pull-off defl. nm",
+             "ratio to ideal", "steps", "wall s");
+  for (const auto& p : st.points)
+    fmt::print("{:>14.4g} {:>12.4g} {:>18.4f} {:>16.5f} {:>12} {:>9.2f}\n", p.piezo_tip_stiffness_N_per_m,
+               p.time_step_s * 1e9, p.pulloff_deflection_m * 1e9, p.ratio_to_ideal_spring, p.steps, p.wall_s);
   return kOk;
 }
 
@@ -235,6 +221,12 @@ int run_export(const ExportOptions& o) {
 }
 
 }  // namespace
+
+std::function<dem::PulloffScenario()> add_dem_scenario_options(CLI::App* sub) {
+  auto sc = std::make_shared<ScenarioOptions>();
+  sc->add(sub);
+  return [sc] { return sc->build(); };
+}
 
 void setup_dem(CLI::App& app) {
   auto* dem = app.add_subcommand("dem", "DEM model of the AFM pull-off (thesis ch. 5)");

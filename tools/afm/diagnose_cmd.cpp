@@ -26,6 +26,7 @@ struct DiagnoseOptions {
   bool batch = false;
   bool json = false;
   double min_delta_bic = 10.0;
+  std::string plot;  ///< --plot: figure of the first curve's (or the batch's) diagnosis
 };
 
 std::vector<std::string> split_list(const std::string& s) {
@@ -132,6 +133,7 @@ int run_diagnose(const DiagnoseOptions& o) {
           return;
         }
         auto r = diagnose::diagnose(c, opts);
+        if (!o.plot.empty() && ok == 0) render_diagnosis_plot(r, name, o.plot);
         if (o.json) results.push_back(result_json(r, name));
         else print_text(r, name);
         ++ok;
@@ -140,6 +142,7 @@ int run_diagnose(const DiagnoseOptions& o) {
   if (o.batch && !batch.empty()) {
     try {
       auto r = diagnose::diagnose(std::span<const ForceCurve>(batch), opts);
+      if (!o.plot.empty()) render_diagnosis_plot(r, names.front(), o.plot);
       std::string all;
       for (const auto& n : names) all += (all.empty() ? "" : ", ") + n;
       if (o.json) results.push_back(result_json(r, all));
@@ -176,6 +179,7 @@ void setup_diagnose(CLI::App& app) {
   sub->add_flag("--batch", o->batch, "Fit the effect parameters jointly over all curves (one experiment)");
   sub->add_option("--min-delta-bic", o->min_delta_bic, "BIC decrease an effect must bring (default 10)");
   sub->add_flag("--json", o->json, "JSON output");
+  sub->add_option("--plot", o->plot, "Also draw measured vs model per stage with residuals (.svg or .png; first curve)");
   sub->footer(kExitCodesHelp);
   set_action(sub, [o] { return run_diagnose(*o); });
 }

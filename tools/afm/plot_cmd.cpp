@@ -54,6 +54,7 @@ void setup_plot(CLI::App& app) {
     sub->add_option("--height", o->height, "Height in pixels");
     set_action(sub, [o] { return run_plot_curve(*o); });
   }
+  add_plot_model_subcommands(*plot);
 }
 
 }  // namespace afm::cli

@@ -278,6 +278,29 @@ struct PulloffRun {
 /// Runs the scenario. Throws InvalidArgument on bad parameters (including the time step).
 PulloffRun run_pulloff(const PulloffScenario& s);
 
+/// Convergence of the three-particle model to the ideal spring (thesis Fig. 5.6): the
+/// scenario run with the ideal-spring model once, then with the three-particle model at
+/// each piezo/tip particle stiffness. Each run's time step is capped at 0.9 t_c/50 of its
+/// tip-wall contact so the stiffest particles stay resolved.
+struct ConvergencePoint {
+  double piezo_tip_stiffness_N_per_m = 0;
+  double time_step_s = 0;                ///< the time step used (capped as above)
+  double pulloff_deflection_m = 0;
+  double ratio_to_ideal_spring = 0;      ///< pull-off deflection / the ideal spring's
+  std::size_t steps = 0;
+  double wall_s = 0;
+};
+struct ConvergenceStudy {
+  double cantilever_stiffness_N_per_m = 0;
+  double ideal_spring_pulloff_deflection_m = 0;  ///< the reference (ideal-spring DEM run)
+  std::size_t ideal_spring_steps = 0;
+  double ideal_spring_wall_s = 0;
+  std::vector<ConvergencePoint> points;          ///< in the order of `stiffness_N_per_m`
+};
+/// Runs the study over `base` (its model is ignored). Throws InvalidArgument for a
+/// non-positive stiffness (before any run) and on bad scenario parameters.
+ConvergenceStudy convergence_study(const PulloffScenario& base, const std::vector<double>& stiffness_N_per_m);
+
 /// The curve the quasi-static simulator gives for the same scenario (same force laws,
 /// same chain and contact stiffness, same travel), for cross-checks.
 ForceCurve quasi_static_pulloff(const PulloffScenario& s, std::size_t points = 4000);

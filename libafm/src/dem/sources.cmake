@@ -3,4 +3,5 @@ list(APPEND AFM_SOURCES
   src/dem/system.cpp
   src/dem/pulloff.cpp
   src/dem/config.cpp
+  src/dem/convergence.cpp
 )

@@ -101,14 +101,14 @@ std::string figure_body(const Figure& f, const std::string& prefix) {
       s << "set object " << obj << " rect from " << num(b.from) << ", graph 0 to " << num(b.to)
         << ", graph 1 fc rgb " << quote(b.color) << " fs solid 0.35 noborder behind\n";
     else
-      s << "set object " << obj << " rect from graph 0, " << num(b.from) << " to graph 1, " << num(b.to)
+      s << "set object " << obj << " rect from graph 0, first " << num(b.from) << " to graph 1, first " << num(b.to)
         << " fc rgb " << quote(b.color) << " fs solid 0.35 noborder behind\n";
     if (!b.label.empty()) {
       if (b.vertical)
         s << "set label " << obj << " " << quote(b.label) << " at " << num(0.5 * (b.from + b.to))
           << ", graph 0.04 center tc rgb \"#444444\"\n";
       else
-        s << "set label " << obj << " " << quote(b.label) << " at graph 0.02, " << num(0.5 * (b.from + b.to))
+        s << "set label " << obj << " " << quote(b.label) << " at graph 0.02, first " << num(0.5 * (b.from + b.to))
           << " left tc rgb \"#444444\"\n";
     }
     ++obj;
@@ -119,14 +119,14 @@ std::string figure_body(const Figure& f, const std::string& prefix) {
       s << "set arrow " << arrow << " from " << num(l.value) << ", graph 0 to " << num(l.value)
         << ", graph 1 nohead lw 1.2 lc rgb " << quote(l.color) << (l.dashed ? " dt 2" : "") << "\n";
     else
-      s << "set arrow " << arrow << " from graph 0, " << num(l.value) << " to graph 1, " << num(l.value)
+      s << "set arrow " << arrow << " from graph 0, first " << num(l.value) << " to graph 1, first " << num(l.value)
         << " nohead lw 1.2 lc rgb " << quote(l.color) << (l.dashed ? " dt 2" : "") << "\n";
     if (!l.label.empty()) {
       if (l.vertical)
         s << "set label " << (100 + arrow) << " " << quote(l.label) << " at " << num(l.value)
           << ", graph 0.95 left offset 0.5,0 tc rgb " << quote(l.color) << "\n";
       else
-        s << "set label " << (100 + arrow) << " " << quote(l.label) << " at graph 0.02, " << num(l.value)
+        s << "set label " << (100 + arrow) << " " << quote(l.label) << " at graph 0.02, first " << num(l.value)
           << " left offset 0,0.6 tc rgb " << quote(l.color) << "\n";
     }
     ++arrow;
