@@ -38,7 +38,12 @@ std::string slurp(const fs::path& p) {
   return std::string((std::istreambuf_iterator<char>(f)), std::istreambuf_iterator<char>());
 }
 
-std::string q(const fs::path& p) { return "'" + p.string() + "'"; }
+std::string q(const fs::path& p) {
+  std::string out = "'";  // (built up in steps: GCC 12 warns -Wrestrict on "'" + string)
+  out += p.string();
+  out += "'";
+  return out;
+}
 
 const fs::path kSeries = afm::test::source_dir() / "data/friction/pc_pc_dry_air.csv";
 const fs::path kLoad = afm::test::source_dir() / "data/friction/load_jkr.csv";

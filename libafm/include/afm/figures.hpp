@@ -68,7 +68,8 @@ plot::Figure dem_curves(const ForceCurve& dem_curve, const ForceCurve& quasi_sta
 plot::Figure dem_convergence(const dem::ConvergenceStudy& st, const std::string& title = {});
 
 /// Diagnosis: one column per stage (base model, then after each added effect), the top row
-/// measured vs model force (nN) vs z with the stage's RMS gap in the panel title, the
+/// measured vs model force (nN) vs z with the stage's RMS gap in the panel title ("base
+/// model: gap 16.4 nN", "step 1: + asperity, gap 0.139 nN"), the
 /// bottom row the residual measured - model. Panels: top row first (stages 0..n), then
 /// the residual row; 2 (steps + 1) panels in all.
 plot::Multiplot diagnosis(const diagnose::Result& r, const std::string& title = {});

@@ -277,15 +277,14 @@ plot::Multiplot diagnosis(const diagnose::Result& r, const std::string& title) {
   mp.rows = 2;
   mp.cols = r.models.size();
   std::vector<plot::Figure> residuals;
-  std::string added;
   for (std::size_t st = 0; st < r.models.size(); ++st) {
     const ForceCurve& mod = r.models[st];
     if (mod.segments.size() != m.segments.size())
       throw InvalidArgument("diagnosis figure: model and measured curves differ in segments");
     const diagnose::Gap& gap = st == 0 ? r.initial : r.steps[st - 1].gap_after;
-    if (st > 0) added += (st > 1 ? " + " : "+ ") + r.steps[st - 1].effect;
     plot::Figure top, res;
-    top.title = fmt::format("{}: gap {:.3g} nN", st == 0 ? std::string("base model") : added, gap.rms_nN);
+    top.title = st == 0 ? fmt::format("base model: gap {:.3g} nN", gap.rms_nN)
+                        : fmt::format("step {}: + {}, gap {:.3g} nN", st, r.steps[st - 1].effect, gap.rms_nN);
     top.x_label = "piezo position z (nm)";
     top.y_label = "force F (nN)";
     res.title = fmt::format("residual, stage {}", st);
