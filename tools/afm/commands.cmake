@@ -3,6 +3,7 @@ list(APPEND AFM_TOOL_SOURCES
   afm/convert_cmd.cpp
   afm/plot_cmd.cpp
   afm/plot_common.cpp
+  afm/plot_model_cmd.cpp
   afm/report_cmd.cpp
   afm/pulloff_cmd.cpp
   afm/dem_cmd.cpp

@@ -201,6 +201,7 @@ void setup_plot(CLI::App& app) {
     sub->add_option("--height", o->height, "Height in pixels");
     set_action(sub, [o] { return run_plot_map(*o); });
   }
+  add_plot_model_subcommands(*plot);
 }
 
 }  // namespace afm::cli
