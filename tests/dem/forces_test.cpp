@@ -55,6 +55,44 @@ TEST(DemForces, SphereSphereUsesMfixEquivalentRadius) {
   EXPECT_NEAR(-pp, 2 * f::kPi * f::surface_energy(A, D0) * R, 1e-20);
 }
 
+// The sphere-wall law is computed by the sphere-sphere kernel (doubled); it must give the
+// values of its own formula, -A R/(6 D^2) [a/(a+R) + 1/(1+a/D)^2] between the cut-offs and
+// -4 pi gamma R [a/(a+R) + 1/(1+a/D_in)^2] inside, bit for bit (as the expanded form that
+// it replaced computed them), for every caller (DEM wall contacts, simulator, fits).
+TEST(DemForces, SphereWallIsTwiceSphereSphereBitForBit) {
+  const double D_out = 100e-9;
+  for (double a : {0.0, 0.332 * R, 3.32e-6, 1e-9}) {
+    for (double D : {-5e-9, 0.0, D0, 0.2e-9, 1e-9, 2e-9, 7.3e-9, 50e-9, 99.9e-9, 100e-9, 200e-9}) {
+      const double wall = f::mfix_vdw_sphere_wall_force(A, R, D, D0, D_out, a);
+      // the expanded sphere-wall form (before the merge)
+      double expanded = 0.0;
+      if (D >= D_out) {
+        expanded = 0.0;
+      } else if (D <= D0) {
+        const double gamma = f::surface_energy(A, D0);
+        expanded = -4.0 * f::kPi * gamma * R * f::asperity_bracket(a, R, D0);
+      } else {
+        const double c = a / (a + R);
+        const double Da = D + a;
+        expanded = -A * R / 6.0 * (c * Da * Da + D * D) / (D * D * Da * Da);
+      }
+      EXPECT_EQ(wall, expanded) << "a = " << a << ", D = " << D;
+      EXPECT_EQ(wall, 2.0 * f::mfix_vdw_sphere_sphere_force(A, R, D, D0, D_out, a));
+      // and the bracket form of the documentation, to rounding
+      if (D > D0 && D < D_out) {
+        EXPECT_NEAR(wall / (-A * R / (6.0 * D * D) * f::asperity_bracket(a, R, D)), 1.0, 1e-14);
+      }
+    }
+  }
+  // the same through ceres::Jet (value and derivative)
+  using J = ceres::Jet<double, 1>;
+  const J D(2e-9, 0);
+  const J w = f::mfix_vdw_sphere_wall_force(J(A), J(R), D, J(D0), J(D_out), J(0.0));
+  EXPECT_DOUBLE_EQ(w.a, f::mfix_vdw_sphere_wall_force(A, R, 2e-9, D0, D_out, 0.0));  // Jet divides its own way
+  // d/dD of -A R/(6 D^2) = A R/(3 D^3) = 1.11e-26 / 2.4e-26 = 0.4625 N/m
+  EXPECT_NEAR(w.v[0], 0.4625, 1e-12);
+}
+
 TEST(DemForces, DampingFromRestitution) {
   // m = 1e-11 kg, k = 1 N/m, e = 0.5: ln e = -0.693147; 2 sqrt(1e-11) 0.693147 / sqrt(pi^2 + 0.480453)
   // = 2 * 3.16228e-6 * 0.693147 / 3.21730 = 1.36260e-6 N s/m.

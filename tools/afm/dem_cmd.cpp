@@ -114,6 +114,8 @@ int run_pulloff(const PulloffOptions& o) {
     j["steps"] = r.steps;
     j["wall_s"] = r.wall_s;
     j["ns_per_step"] = r.ns_per_step;
+    j["cpu_s"] = r.cpu_s;
+    j["cpu_ns_per_step"] = r.cpu_ns_per_step;
     j["model"] = s.model == dem::CantileverModel::three_particle ? "three_particle" : "ideal_spring";
     j["piezo_tip_stiffness_N_per_m"] = s.piezo_tip_stiffness_N_per_m;
     j["chain_stiffness_N_per_m"] = s.chain_stiffness();
@@ -131,7 +133,8 @@ int run_pulloff(const PulloffOptions& o) {
     fmt::print("  pull-off force       {:.4f} nN  (cohesion law {:.4f} nN)\n", r.pulloff_force_N * 1e9,
                s.predicted_pulloff_force() * 1e9);
     fmt::print("  snap-in force        {:.4f} nN\n", r.snap_in_force_N * 1e9);
-    fmt::print("  steps {}  wall {:.3f} s  {:.1f} ns/step\n", r.steps, r.wall_s, r.ns_per_step);
+    fmt::print("  steps {}  wall {:.3f} s  {:.1f} ns/step  (CPU {:.3f} s, {:.1f} ns/step)\n", r.steps, r.wall_s,
+               r.ns_per_step, r.cpu_s, r.cpu_ns_per_step);
     if (!o.output.empty()) fmt::print("  curve written to {}\n", o.output);
   }
   return kOk;
@@ -223,13 +226,16 @@ int run_export(const ExportOptions& o) {
                      {"steps", ours.steps},
                      {"lammps_wall_s", l.wall_s},
                      {"afm_wall_s", ours.wall_s},
+                     {"lammps_cpu_s", l.cpu_s},
+                     {"afm_cpu_s", ours.cpu_s},
                      {"lammps_executable", l.executable}};
     std::cout << j.dump(2) << "\n";
   } else {
     fmt::print("pull-off deflection: LAMMPS {:.4f} nm, afm {:.4f} nm (difference {:+.3f} %), DMT 4 pi gamma R / k = {:.4f} nm\n",
                l.pulloff_deflection_m * 1e9, ours.pulloff_deflection_m * 1e9, 100 * rel,
                s.predicted_pulloff_force() / s.cantilever_stiffness_N_per_m * 1e9);
-    fmt::print("wall time for {} steps: LAMMPS {:.3f} s, afm {:.3f} s\n", ours.steps, l.wall_s, ours.wall_s);
+    fmt::print("wall time for {} steps: LAMMPS {:.3f} s, afm {:.3f} s (CPU: LAMMPS {:.3f} s, afm {:.3f} s)\n",
+               ours.steps, l.wall_s, ours.wall_s, l.cpu_s, ours.cpu_s);
   }
   return kOk;
 }

@@ -1,5 +1,6 @@
 // afm simulate -o curve.csv [effects...]: synthetic force curves from the quasi-static
 // simulator (afm/simulate.hpp), the effects added one by one. See docs/dem.md.
+#include <cctype>
 #include <chrono>
 #include <filesystem>
 #include <iostream>
@@ -20,6 +21,7 @@ namespace {
 
 struct SimulateOptions {
   std::string output;
+  std::string format;  // "native" | "jpk-text"; empty = by the output's extension
   bool json = false;
   // model
   std::string spring_constant, tip_radius, hamaker, cutoff, outer_cutoff, speed, retract_speed, start_gap,
@@ -49,6 +51,14 @@ struct SimulateOptions {
 
 double q(const std::string& text, const units::Dimension& dim, const char* flag, const char* unit) {
   return units::parse_quantity(text, dim, flag, unit);
+}
+
+// --format, else by extension: .txt (JPK's export extension) -> jpk-text, else native.
+std::string output_format(const SimulateOptions& o) {
+  if (!o.format.empty()) return o.format;
+  std::string ext = std::filesystem::path(o.output).extension().string();
+  for (char& ch : ext) ch = static_cast<char>(std::tolower(static_cast<unsigned char>(ch)));
+  return ext == ".txt" ? "jpk-text" : "native";
 }
 
 int run_simulate(const SimulateOptions& o) {
@@ -153,12 +163,17 @@ int run_simulate(const SimulateOptions& o) {
   const auto t0 = std::chrono::steady_clock::now();
   const sim::SimulationResult r = sim::simulate(p, effects);
   const auto t1 = std::chrono::steady_clock::now();
-  io::write_native(r.curve, std::filesystem::path(o.output));
+  const std::string format = output_format(o);
+  if (format == "jpk-text")
+    io::write_jpk_text(r.curve, std::filesystem::path(o.output));
+  else
+    io::write_native(r.curve, std::filesystem::path(o.output));
   const double ms = std::chrono::duration<double, std::milli>(t1 - t0).count();
   const auto simple = sim::simple_pulloff(r.curve);
   if (o.json) {
     nlohmann::json j;
     j["output"] = o.output;
+    j["format"] = format;
     j["points"] = r.curve.total_points();
     j["pulloff_deflection_m"] = r.pulloff_deflection_m;
     j["pulloff_force_N"] = r.pulloff_deflection_m * p.spring_constant_N_per_m;
@@ -182,7 +197,11 @@ int run_simulate(const SimulateOptions& o) {
 void setup_simulate(CLI::App& app) {
   auto o = std::make_shared<SimulateOptions>();
   auto* sub = app.add_subcommand("simulate", "Synthetic force curve from the quasi-static simulator (docs/dem.md)");
-  sub->add_option("-o,--output", o->output, "Output curve (native afm-curve CSV)")->required();
+  sub->add_option("-o,--output", o->output, "Output curve (native afm-curve CSV, or JPK text export)")->required();
+  sub->add_option("--format", o->format,
+                  "Output format: native (afm-curve CSV) or jpk-text (JPK TEXT EXPORT); default by the output's "
+                  "extension: .txt -> jpk-text, else native")
+      ->check(CLI::IsMember({"native", "jpk-text"}));
   sub->add_flag("--json", o->json, "JSON summary (SI units)");
   auto* m = sub;
   m->add_option("--spring-constant", o->spring_constant, "k (bare: N/m; default 0.31)");

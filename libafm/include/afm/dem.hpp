@@ -272,6 +272,10 @@ struct PulloffRun {
   std::size_t steps = 0;
   double wall_s = 0;
   double ns_per_step = 0;
+  /// Process CPU time of the run (std::clock) and per step: the figure that does not
+  /// depend on how busy the machine is.
+  double cpu_s = 0;
+  double cpu_ns_per_step = 0;
   std::vector<std::string> warnings;
 };
 
@@ -315,6 +319,7 @@ struct LammpsRun {
   ForceCurve curve;
   double pulloff_deflection_m = 0;  ///< same simple min-minus-baseline rule as ours
   double wall_s = 0;                ///< LAMMPS process wall time (start-up included)
+  double cpu_s = 0;                 ///< its CPU time (user + system, from getrusage)
   std::size_t steps = 0;
   std::string executable;
 };

@@ -85,21 +85,17 @@ T mfix_vdw_sphere_sphere_force(const T& hamaker_J, const T& R_eq_m, const T& D_m
 ///   D_in < D < D_out: F = -A R / (6 D^2) [a/(a+R) + 1/(1 + a/D)^2]
 ///   D <= D_in:        F = -4 pi gamma R [a/(a+R) + 1/(1 + a/D_in)^2]
 ///   D >= D_out:       F = 0.
-/// With a = 0 the maximum attraction is A R/(6 D_in^2) = 2 pi R W12 (DMT pull-off,
+/// This is exactly twice the sphere-sphere law above with R_eq = R (every branch: A R/6 =
+/// 2 A R/12, 4 pi gamma R = 2 x 2 pi gamma R, the same bracket), so it is computed by it;
+/// doubling is exact in floating point, so the values are bit-identical to the expanded
+/// form. With a = 0 the maximum attraction is A R/(6 D_in^2) = 2 pi R W12 (DMT pull-off,
 /// Derjaguin, Muller & Toporov 1975; thesis eqs. 3.2, 3.3).
 template <class T>
 T mfix_vdw_sphere_wall_force(const T& hamaker_J, const T& R_m, const T& D_m,
                              const T& inner_cutoff_m, const T& outer_cutoff_m,
                              const T& asperity_radius_m) {
-  if (D_m >= outer_cutoff_m) return T(0.0);
-  if (D_m <= inner_cutoff_m) {
-    const T gamma = surface_energy(hamaker_J, inner_cutoff_m);
-    return -4.0 * kPi * gamma * R_m * asperity_bracket(asperity_radius_m, R_m, inner_cutoff_m);
-  }
-  // Same as -A R/(6 D^2) * asperity_bracket(a, R, D) with one division (see above).
-  const T c = asperity_radius_m / (asperity_radius_m + R_m);
-  const T Da = D_m + asperity_radius_m;
-  return -hamaker_J * R_m / 6.0 * (c * Da * Da + D_m * D_m) / (D_m * D_m * Da * Da);
+  return 2.0 * mfix_vdw_sphere_sphere_force(hamaker_J, R_m, D_m, inner_cutoff_m, outer_cutoff_m,
+                                            asperity_radius_m);
 }
 
 /// The plain "contact radius fraction" alternative to the asperity bracket, side by side:

@@ -62,4 +62,16 @@ std::vector<FormatInfo> formats();
 void write_native(const ForceCurve& curve, std::ostream& out);
 void write_native(const ForceCurve& curve, const std::filesystem::path& path);
 
+/// Writes a curve as a JPK Data Processing "TEXT EXPORT" (docs/formats.md, jpk-text), the
+/// layout JPK's own exports have and the jpk-text reader reads: a `# key: value` curve
+/// header repeated before every segment block, `# springConstant`/`# sensitivity`, the
+/// force settings that give the speed (`relative-z-start` / `extend-scan-time`), columns
+/// `height` (= -z), `vDeflection` (in the curve's deflection unit: m, N or V), and
+/// `measuredHeight`, `seriesTime`, `hDeflection` when every segment has them. Metadata JPK
+/// has no field for (tip radius, Hamaker constant, sample, ...) is written as
+/// `# libafm.<native key>: <SI value>` lines, which the reader keeps in Metadata::extra.
+/// Throws InvalidArgument for a curve without segments or with a non-finite value.
+void write_jpk_text(const ForceCurve& curve, std::ostream& out);
+void write_jpk_text(const ForceCurve& curve, const std::filesystem::path& path);
+
 }  // namespace afm::io

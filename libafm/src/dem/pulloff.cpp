@@ -1,11 +1,15 @@
 // The AFM pull-off scenario on the DEM solver (thesis section 5.3.1), its quasi-static
 // counterpart, and the LAMMPS export (afm/dem.hpp).
 #include <chrono>
+#include <algorithm>
 #include <cmath>
+#include <ctime>
 #include <cstdlib>
 #include <filesystem>
 #include <fstream>
 #include <sstream>
+
+#include <sys/resource.h>
 
 #include <fmt/format.h>
 
@@ -228,32 +232,30 @@ PulloffRun run_pulloff(const PulloffScenario& s) {
     seg.time_s.push_back(sys.time_s());
   };
   const auto t0 = std::chrono::steady_clock::now();
-  sample(app);
-  // Countdown instead of i % every: an integer division per step is a measurable cost.
-  std::size_t countdown = every;
-  for (std::size_t i = 1; i <= n_app; ++i) {
-    sys.step();
-    if (--countdown == 0 || i == n_app) {
-      sample(app);
-      countdown = every;
+  const std::clock_t c0 = std::clock();
+  // The solver runs `every` steps at a time between samples (its lean inner loop), plus a
+  // last sample at the end of each segment.
+  auto segment = [&](Segment& seg, std::size_t n_steps) {
+    sample(seg);
+    for (std::size_t done = 0; done < n_steps;) {
+      const std::size_t k = std::min(every, n_steps - done);
+      sys.run(k);
+      done += k;
+      sample(seg);
     }
-  }
+  };
+  segment(app, n_app);
   sys.particles()[i_piezo].velocity_m_per_s = {0, 0, v};
-  sample(ret);
-  countdown = every;
-  for (std::size_t i = 1; i <= n_ret; ++i) {
-    sys.step();
-    if (--countdown == 0 || i == n_ret) {
-      sample(ret);
-      countdown = every;
-    }
-  }
+  segment(ret, n_ret);
+  const std::clock_t c1 = std::clock();
   const auto t1 = std::chrono::steady_clock::now();
   app.duration_s = double(n_app) * dt;
   ret.duration_s = double(n_ret) * dt;
   run.steps = n_app + n_ret;
   run.wall_s = std::chrono::duration<double>(t1 - t0).count();
   run.ns_per_step = run.wall_s * 1e9 / double(run.steps);
+  run.cpu_s = double(c1 - c0) / double(CLOCKS_PER_SEC);
+  run.cpu_ns_per_step = run.cpu_s * 1e9 / double(run.steps);
   run.curve.segments.push_back(std::move(app));
   run.curve.segments.push_back(std::move(ret));
   fill_metadata(s, run.curve.meta, "libafm DEM");
@@ -453,15 +455,23 @@ LammpsRun run_lammps(const PulloffScenario& s, const std::string& work_dir) {
   }
   const std::string cmd = fmt::format("'{}' -in '{}' -log '{}' -screen none -nocite >/dev/null 2>&1", *exe,
                                       input.string(), log.string());
+  auto children_cpu_s = [] {
+    rusage u{};
+    getrusage(RUSAGE_CHILDREN, &u);
+    return double(u.ru_utime.tv_sec + u.ru_stime.tv_sec) + 1e-6 * double(u.ru_utime.tv_usec + u.ru_stime.tv_usec);
+  };
+  const double cpu0 = children_cpu_s();
   const auto t0 = std::chrono::steady_clock::now();
   const int status = std::system(cmd.c_str());
   const auto t1 = std::chrono::steady_clock::now();
+  const double cpu1 = children_cpu_s();
   if (status != 0)
     throw Error(fmt::format("LAMMPS: {} exited with status {} (see {})", *exe, status, log.string()));
   LammpsRun r;
   r.executable = *exe;
   r.steps = ex.steps;
   r.wall_s = std::chrono::duration<double>(t1 - t0).count();
+  r.cpu_s = cpu1 - cpu0;
   r.curve = read_lammps_output(s, dump);
   r.pulloff_deflection_m = sim::simple_pulloff(r.curve).pulloff_deflection_m;
   return r;

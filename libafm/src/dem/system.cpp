@@ -24,6 +24,8 @@ template <class... Ts>
 overloaded(Ts...) -> overloaded<Ts...>;
 
 constexpr double kInf = std::numeric_limits<double>::infinity();
+// Below this many particles build() pairs them by brute force instead of a cell list.
+constexpr std::size_t kBruteForceBelow = 32;
 
 struct Resolved {
   bool active = false;
@@ -44,6 +46,7 @@ struct Contact {
   double m_eff = 0;
   // Per-contact constants, evaluated once per neighbour-list build with the kernels:
   double R_red = 0;            // reduced radius (Derjaguin), R for a wall
+  double gap_offset = 0;       // particle pairs: R_i + R_j, so D = |x_j - x_i| - gap_offset
   double R_vdw = 0;            // radius in the vdW law (R_eq or R, times the radius fraction)
   double F_plateau = 0;        // vdW force for D <= D_in (constant there)
   Vec3 xi;                     // tangential spring history
@@ -257,6 +260,9 @@ struct System::Impl {
   std::vector<Vec3> x_at_build;
   std::vector<double> inv_m, inv_I;  // per particle, 0 for kinematic (refreshed at build)
   double skin = 0, max_range = 0;
+  // Hoisted per build: without a tangential model no torque ever acts, so the angular
+  // kicks and torque resets are skipped (they would add zeros); gravity likewise.
+  bool rotation = false, gravity = false;
   bool validated = false, forces_ready = false, need_build = true;
   double time = 0;
   std::size_t steps = 0, rebuilds = 0;
@@ -318,6 +324,10 @@ struct System::Impl {
     double rmax = 0;
     for (const auto& p : particles) rmax = std::max(rmax, p.radius_m);
     skin = settings.skin_m > 0 ? settings.skin_m : 0.05 * rmax;
+    rotation = false;
+    for (const auto& r : table) rotation = rotation || (r.active && r.tangential);
+    const Vec3 g = settings.gravity_m_per_s2;
+    gravity = g.x != 0 || g.y != 0 || g.z != 0;
   }
 
   void check_time_step() {
@@ -413,7 +423,11 @@ struct System::Impl {
       x[i] = particles[i].position_m;
       r[i] = particles[i].radius_m;
     }
-    for (const auto& [i, j] : neighbour_pairs_cell_list(x, r, max_range + skin)) {
+    // Few particles: checking every pair is cheaper than binning them (same pairs; the
+    // cell list is tested equal to brute force).
+    const auto pairs = n < kBruteForceBelow ? neighbour_pairs_brute_force(x, r, max_range + skin)
+                                            : neighbour_pairs_cell_list(x, r, max_range + skin);
+    for (const auto& [i, j] : pairs) {
       const Resolved& m = model(particles[i].type, particles[j].type);
       if (!m.active) continue;
       if (particles[i].kinematic && particles[j].kinematic) continue;
@@ -425,6 +439,7 @@ struct System::Impl {
       c.m_eff = meff(particles[i], &particles[j]);
       c.eta_n = m.hertz ? 0.0 : forces::damping_from_restitution(c.m_eff, m.kn, m.restitution);
       c.R_red = r[i] * r[j] / (r[i] + r[j]);
+      c.gap_offset = r[i] + r[j];
       c.R_vdw = forces::mfix_equivalent_radius(r[i], r[j]) * m.rfrac;
       if (m.cohesion)
         c.F_plateau = forces::mfix_vdw_sphere_sphere_force(m.A, c.R_vdw, m.d_in, m.d_in, m.d_out, m.asperity);
@@ -493,10 +508,13 @@ struct System::Impl {
   }
 
   void compute_forces() {
-    for (auto& p : particles) {
-      p.force_N = p.kinematic ? Vec3{} : p.mass_kg * settings.gravity_m_per_s2;
-      p.torque_N_m = {};
+    if (gravity) {
+      for (auto& p : particles) p.force_N = p.kinematic ? Vec3{} : p.mass_kg * settings.gravity_m_per_s2;
+    } else {
+      for (auto& p : particles) p.force_N = {};
     }
+    if (rotation)
+      for (auto& p : particles) p.torque_N_m = {};
     for (const auto& b : bonds) {
       Particle& pi = particles[b.i];
       Particle& pj = particles[b.j];
@@ -514,12 +532,17 @@ struct System::Impl {
       Particle& pj = particles[c.j];
       const Resolved& m = *c.model;
       const Vec3 d = pj.position_m - pi.position_m;
-      const double dist = norm(d);
-      if (dist == 0) continue;
-      const Vec3 n = (1.0 / dist) * d;
-      const double D = dist - pi.radius_m - pj.radius_m;
+      const double d2 = dot(d, d);
+      if (!(d2 > 0)) continue;
+      // 1/|d| as sqrt(d2)/d2: the division runs in parallel with the square root instead
+      // of after it (both are on the step's critical path); the same value to an ulp.
+      const double dist = std::sqrt(d2);
+      const double inv_d2 = 1.0 / d2;
+      const double inv_dist = dist * inv_d2;
+      const Vec3 n = inv_dist * d;
+      const double D = dist - c.gap_offset;
       const Vec3 vrel = pj.velocity_m_per_s - pi.velocity_m_per_s;
-      const double vn = dot(vrel, n);  // separation rate
+      const double vn = dot(vrel, d) * inv_dist;  // separation rate
       double Fn = 0;
       if (D < 0) {
         const double fc = contact_normal(c, c.R_red, -D, -vn);
@@ -576,35 +599,69 @@ struct System::Impl {
     forces_ready = true;
   }
 
-  void step() {
+  // Everything a step needs before it can run.
+  void prepare() {
     if (!validated) validate();
     if (need_build) build();
     if (!forces_ready) compute_forces();
-    const double dt = settings.time_step_s;
-    const double h = 0.5 * dt;
+  }
+
+  // Velocity kick v += (dt_kick / m) F (and the angular one) of the non-kinematic particles.
+  void kick(double dt_kick) {
     const std::size_t n = particles.size();
-    // Kick-drift, tracking the largest displacement since the last list build.
+    for (std::size_t i = 0; i < n; ++i) {
+      Particle& p = particles[i];
+      if (p.kinematic) continue;
+      p.velocity_m_per_s += (dt_kick * inv_m[i]) * p.force_N;
+      if (rotation) p.angular_velocity_rad_per_s += (dt_kick * inv_I[i]) * p.torque_N_m;
+    }
+  }
+
+  // Drift x += dt v, then the forces at the new positions (rebuilding the neighbour list
+  // first when a particle moved more than half the skin since the last build).
+  void drift_and_forces() {
+    const double dt = settings.time_step_s;
+    const std::size_t n = particles.size();
     double max_d2 = 0;
     for (std::size_t i = 0; i < n; ++i) {
       Particle& p = particles[i];
-      if (!p.kinematic) {
-        p.velocity_m_per_s += (h * inv_m[i]) * p.force_N;
-        p.angular_velocity_rad_per_s += (h * inv_I[i]) * p.torque_N_m;
-      }
       p.position_m += dt * p.velocity_m_per_s;
       const Vec3 d = p.position_m - x_at_build[i];
       max_d2 = std::max(max_d2, dot(d, d));
     }
-    if (need_build || max_d2 > 0.25 * skin * skin) build();
+    if (max_d2 > 0.25 * skin * skin) build();
     compute_forces();
-    for (std::size_t i = 0; i < n; ++i) {
-      Particle& p = particles[i];
-      if (p.kinematic) continue;
-      p.velocity_m_per_s += (h * inv_m[i]) * p.force_N;
-      p.angular_velocity_rad_per_s += (h * inv_I[i]) * p.torque_N_m;
-    }
     time += dt;
     ++steps;
+  }
+
+  // One velocity-Verlet step (kick-drift-kick) from a prepared state; the forces of the
+  // end of the step are those of the next one's first kick.
+  void advance() {
+    const double h = 0.5 * settings.time_step_s;
+    kick(h);
+    drift_and_forces();
+    kick(h);
+  }
+
+  // `count` velocity-Verlet steps. Between two steps the closing half kick of one and the
+  // opening half kick of the next are one kick of dt (leapfrog form: the same trajectory,
+  // to rounding); the velocities are synchronised again at the end.
+  void run(std::size_t count) {
+    if (count == 0) return;
+    prepare();
+    const double dt = settings.time_step_s;
+    kick(0.5 * dt);
+    for (std::size_t s = 1; s < count; ++s) {
+      drift_and_forces();
+      kick(dt);
+    }
+    drift_and_forces();
+    kick(0.5 * dt);
+  }
+  void step() {
+    prepare();
+    advance();
   }
 };
 
@@ -654,9 +711,7 @@ void System::set_type_name(int type, std::string name) { impl_->names[type] = st
 void System::validate() { impl_->validate(); }
 const std::vector<std::string>& System::warnings() const { return impl_->warnings; }
 void System::step() { impl_->step(); }
-void System::run(std::size_t steps) {
-  for (std::size_t s = 0; s < steps; ++s) impl_->step();
-}
+void System::run(std::size_t steps) { impl_->run(steps); }
 void System::compute_forces() {
   if (!impl_->validated) impl_->validate();
   impl_->build();

@@ -22,7 +22,11 @@
 #include <array>
 #include <cmath>
 #include <map>
+#include <cstdio>
 #include <cstring>
+#include <fstream>
+#include <ostream>
+#include <vector>
 #include <optional>
 
 #include <fmt/format.h>
@@ -558,3 +562,238 @@ std::unique_ptr<CurveReader> open_jpk_text(std::shared_ptr<const FileData> fd,
 }
 
 }  // namespace afm::io::detail
+
+// --- writer --------------------------------------------------------------------------
+//
+// The layout of JPK's own exports (see the header comment and docs/formats.md): the curve
+// header, then per segment the header again plus the segment keys and its rows. Written
+// so that the reader above gets back every value it maps: z, deflection (unit kept),
+// measured height, time, lateral; spring constant, sensitivity, speed (retract speed when
+// it differs), instrument, date and time, grid index and position. Everything else the
+// Metadata holds goes into `libafm.*` keys (SI values), read back into Metadata::extra.
+
+namespace afm::io {
+
+namespace {
+
+std::string jpk_num(double v) { return fmt::format("{}", v); }
+
+// "2021-06-30" + "12:04:16" -> "Wed Jun 30 12:04:16 UTC 2021" (java.util.Date's toString,
+// as JPK writes `# date:`); empty when the date or time is not in that form.
+std::string java_date(const std::string& date, const std::string& time) {
+  int y = 0, mo = 0, d = 0;
+  if (date.size() != 10 || time.size() != 8 || date[4] != '-' || date[7] != '-' || time[2] != ':' ||
+      time[5] != ':' || std::sscanf(date.c_str(), "%4d-%2d-%2d", &y, &mo, &d) != 3 || mo < 1 || mo > 12 || d < 1 ||
+      d > 31 || y < 1000)
+    return {};
+  static constexpr std::array<const char*, 12> months = {"Jan", "Feb", "Mar", "Apr", "May", "Jun",
+                                                         "Jul", "Aug", "Sep", "Oct", "Nov", "Dec"};
+  static constexpr std::array<const char*, 7> days = {"Sun", "Mon", "Tue", "Wed", "Thu", "Fri", "Sat"};
+  // Sakamoto's day-of-week rule (Gregorian calendar).
+  static constexpr std::array<int, 12> t = {0, 3, 2, 5, 0, 3, 5, 1, 4, 6, 2, 4};
+  const int yy = mo < 3 ? y - 1 : y;
+  const int wd = (yy + yy / 4 - yy / 100 + yy / 400 + t[static_cast<std::size_t>(mo - 1)] + d) % 7;
+  return fmt::format("{} {} {:02d} {} UTC {}", days[static_cast<std::size_t>(wd)],
+                     months[static_cast<std::size_t>(mo - 1)], d, time, y);
+}
+
+const char* jpk_segment_name(const Segment& s) {
+  switch (s.kind) {
+    case SegmentKind::approach: return "extend";
+    case SegmentKind::retract: return "retract";
+    case SegmentKind::dwell: return "pause";
+    case SegmentKind::modulation: return "modulation";
+    case SegmentKind::unknown: break;
+  }
+  return nullptr;
+}
+
+struct Unit {
+  const char* slot;
+  std::string unit;
+};
+
+Unit deflection_column_unit(DeflectionUnit u) {
+  switch (u) {
+    case DeflectionUnit::newton: return {"force", "N"};
+    case DeflectionUnit::metre: return {"distance", "m"};
+    case DeflectionUnit::volt: return {"volts", "V"};
+  }
+  return {"volts", "V"};
+}
+
+Unit lateral_column_unit(const std::string& u) {
+  if (u == "N") return {"force", "N"};
+  if (u == "m") return {"distance", "m"};
+  return {"volts", u.empty() ? std::string("V") : u};
+}
+
+// Time a segment took: its duration, else its time span, else |dz| / speed.
+std::optional<double> segment_time(const Segment& s, std::optional<double> speed) {
+  if (s.duration_s && *s.duration_s > 0) return s.duration_s;
+  if (s.time_s.size() == s.size() && s.size() >= 2 && s.time_s.back() > s.time_s.front())
+    return s.time_s.back() - s.time_s.front();
+  if (speed && *speed > 0 && s.size() >= 2 && s.z_m.back() != s.z_m.front())
+    return std::abs(s.z_m.back() - s.z_m.front()) / *speed;
+  return std::nullopt;
+}
+
+}  // namespace
+
+void write_jpk_text(const ForceCurve& c, std::ostream& out) {
+  if (c.segments.empty()) throw InvalidArgument("write_jpk_text: the curve has no segments");
+  const Metadata& m = c.meta;
+  bool has_time = true, has_height = true, has_lateral = true;
+  for (const auto& s : c.segments) {
+    if (s.empty()) throw InvalidArgument(fmt::format("write_jpk_text: segment '{}' has no points", s.label));
+    has_time = has_time && s.time_s.size() == s.size();
+    has_height = has_height && s.height_measured_m.size() == s.size();
+    has_lateral = has_lateral && s.lateral.size() == s.size();
+  }
+
+  // The curve header (repeated before each segment, as JPK does).
+  std::vector<std::pair<std::string, std::string>> header;
+  std::map<std::string, bool> written;
+  auto put = [&](const std::string& k, const std::string& v) {
+    header.emplace_back(k, v);
+    written[k] = true;
+  };
+  put("data-description.name", m.source_file.empty() ? std::string() : m.source_file);
+  put("data-description.probe", m.probe);
+  put("data-description.instrument", m.instrument);
+  // The reader turns source-software "x" into "JPK SPM x"; other software is kept verbatim
+  // as the modification software.
+  constexpr std::string_view kJpkSpm = "JPK SPM ";
+  if (m.software.compare(0, kJpkSpm.size(), kJpkSpm) == 0) {
+    put("data-description.source-software", m.software.substr(kJpkSpm.size()));
+  } else {
+    put("data-description.source-software", "");
+    put("data-description.modification-software", m.software);
+  }
+  if (m.grid) {
+    put("index", std::to_string(m.grid->index));
+    if (m.grid->x_m) put("xPosition", jpk_num(*m.grid->x_m));
+    if (m.grid->y_m) put("yPosition", jpk_num(*m.grid->y_m));
+  }
+  // Speeds: the reader takes v = relative-z-start / extend-scan-time and a retract speed
+  // only when retract-scan-time differs, so both times refer to the same z length.
+  const Segment* app = c.find(SegmentKind::approach);
+  const Segment* ret = c.find(SegmentKind::retract);
+  const std::optional<double> t_ext = app ? segment_time(*app, m.velocity_m_per_s) : std::nullopt;
+  if (t_ext) put("force-settings.extend-scan-time", jpk_num(*t_ext));
+  if (m.velocity_m_per_s && *m.velocity_m_per_s > 0 && t_ext) {
+    const double z_len = *m.velocity_m_per_s * *t_ext;
+    const double v_ret = m.retract_velocity_m_per_s.value_or(*m.velocity_m_per_s);
+    put("force-settings.retract-scan-time", jpk_num(v_ret == *m.velocity_m_per_s ? *t_ext : z_len / v_ret));
+    put("force-settings.relative-z-start", jpk_num(z_len));
+    put("force-settings.relative-z-end", "0.0");
+  } else if (ret) {
+    if (auto t = segment_time(*ret, m.retract_velocity_m_per_s)) put("force-settings.retract-scan-time", jpk_num(*t));
+  }
+  // Pause durations (the reader maps a pause after the retract to retracted-pause-time).
+  SegmentKind prev = SegmentKind::unknown;
+  for (const auto& s : c.segments) {
+    if (s.kind == SegmentKind::dwell && s.duration_s) {
+      const char* k = prev == SegmentKind::retract ? "force-settings.retracted-pause-time" : "force-settings.extended-pause-time";
+      if (!written.count(k)) put(k, jpk_num(*s.duration_s));
+    }
+    prev = s.kind;
+  }
+  const std::string jd = java_date(m.date, m.time);
+  if (!jd.empty()) {
+    put("date", jd);
+  } else {
+    if (!m.date.empty()) put("date", m.date);
+    if (!m.time.empty()) put("libafm.time", m.time);
+  }
+  // What JPK has no field for: the native keys, SI values.
+  auto q = [&](const char* key, const std::optional<double>& v) {
+    if (v) put(std::string("libafm.") + key, jpk_num(*v));
+  };
+  q("tip_radius", m.tip_radius_m);
+  q("hamaker", m.hamaker_J);
+  q("cutoff_distance", m.cutoff_distance_m);
+  q("youngs_modulus", m.youngs_modulus_Pa);
+  q("poisson_ratio", m.poisson_ratio);
+  q("probe_youngs_modulus", m.probe_youngs_modulus_Pa);
+  q("probe_poisson_ratio", m.probe_poisson_ratio);
+  q("humidity", m.humidity);
+  q("ph", m.ph);
+  q("ionic_strength", m.ionic_strength_mol_per_m3);
+  if (!m.sample.empty()) put("libafm.sample", m.sample);
+  if (!m.environment.empty()) put("libafm.environment", m.environment);
+  if (m.grid && m.grid->ix) put("libafm.grid_ix", std::to_string(*m.grid->ix));
+  if (m.grid && m.grid->iy) put("libafm.grid_iy", std::to_string(*m.grid->iy));
+  if (!m.format.empty() && m.format != "jpk-text" && m.format != "native") put("libafm.source_format", m.format);
+  for (const auto& [k, v] : m.extra) {
+    if (written.count(k) || detail::is_segment_key(k) || k.empty() || k.find(':') != std::string::npos ||
+        v.find('\n') != std::string::npos || k.find('\n') != std::string::npos)
+      continue;
+    put(k, v);
+  }
+
+  fmt::memory_buffer buf;
+  auto out_buf = std::back_inserter(buf);
+  fmt::format_to(out_buf, "# TEXT EXPORT\n");
+  for (std::size_t si = 0; si < c.segments.size(); ++si) {
+    const Segment& s = c.segments[si];
+    for (const auto& [k, v] : header) fmt::format_to(out_buf, "# {}: {}\n", k, v);
+    fmt::format_to(out_buf, "#\n# segmentIndex: {}\n# recorded-num-points: {}\n", si, s.size());
+    const char* jpk_name = jpk_segment_name(s);
+    const bool label_ok = !s.label.empty() && parse_segment_kind(s.label) == s.kind &&
+                          s.label.find('\n') == std::string::npos;
+    fmt::format_to(out_buf, "# segment: {}\n",
+                   label_ok ? s.label : (jpk_name ? std::string(jpk_name) : fmt::format("segment-{}", si)));
+    const Unit du = deflection_column_unit(s.deflection_unit);
+    std::string cols = "height vDeflection", fancy = "\"Height\" \"Vertical Deflection\"",
+                slots = std::string("calibrated ") + du.slot, units = "m " + du.unit;
+    if (has_height) {
+      cols += " measuredHeight";
+      fancy += " \"Height (measured)\"";
+      slots += " nominal";
+      units += " m";
+    }
+    if (has_time) {
+      cols += " seriesTime";
+      fancy += " \"Series Time\"";
+      slots += " elapsed";
+      units += " s";
+    }
+    const Unit lu = lateral_column_unit(s.lateral_unit);
+    if (has_lateral) {
+      cols += " hDeflection";
+      fancy += " \"Horizontal Deflection\"";
+      slots += std::string(" ") + lu.slot;
+      units += " " + lu.unit;
+    }
+    fmt::format_to(out_buf, "# columns: {}\n# fancyNames: {}\n", cols, fancy);
+    if (m.deflection_sensitivity_m_per_V) fmt::format_to(out_buf, "# sensitivity: {}\n", jpk_num(*m.deflection_sensitivity_m_per_V));
+    if (m.spring_constant_N_per_m) fmt::format_to(out_buf, "# springConstant: {}\n", jpk_num(*m.spring_constant_N_per_m));
+    fmt::format_to(out_buf, "# calibrationSlots: {}\n# units: {}\n#\n", slots, units);
+    auto finite = [&](double v, std::size_t i, const char* what) {
+      if (!std::isfinite(v))
+        throw InvalidArgument(fmt::format("write_jpk_text: segment {} ({}), point {}: {} = {}; expected a finite number",
+                                          si, s.label, i, what, v));
+      return v;
+    };
+    for (std::size_t i = 0; i < s.size(); ++i) {
+      // JPK's height grows away from the sample: height = -z (the reader's z = -height).
+      fmt::format_to(out_buf, "{:.10g} {:.10g}", -finite(s.z_m[i], i, "z"), finite(s.deflection[i], i, "deflection"));
+      if (has_height) fmt::format_to(out_buf, " {:.10g}", -finite(s.height_measured_m[i], i, "height_measured"));
+      if (has_time) fmt::format_to(out_buf, " {:.10g}", finite(s.time_s[i], i, "time"));
+      if (has_lateral) fmt::format_to(out_buf, " {:.10g}", finite(s.lateral[i], i, "lateral"));
+      buf.push_back('\n');
+    }
+    out.write(buf.data(), static_cast<std::streamsize>(buf.size()));
+    buf.clear();
+  }
+}
+
+void write_jpk_text(const ForceCurve& curve, const std::filesystem::path& path) {
+  std::ofstream f(path, std::ios::binary);
+  if (!f) throw Error("cannot write " + path.string());
+  write_jpk_text(curve, f);
+  if (!f) throw Error("error while writing " + path.string());
+}
+
+}  // namespace afm::io
