@@ -3,6 +3,7 @@
 #include <cmath>
 #include <filesystem>
 #include <sstream>
+#include <vector>
 
 #include <gtest/gtest.h>
 
@@ -163,7 +164,8 @@ TEST(JpkTextWriter, SimulatedCurveAnalysesTheSame) {
   // The simulator's curve (deflection in metres) through both writers: same pull-off.
   afm::sim::SimulationParameters p;
   p.points = 1000;
-  const auto r = afm::sim::simulate(p, {afm::sim::Asperity{}});
+  const std::vector<afm::sim::Effect> effects{afm::sim::Asperity{}};
+  const auto r = afm::sim::simulate(p, effects);
   const auto b = round_trip(r.curve, "sim.txt");
   ASSERT_EQ(b.segments.size(), 2u);
   EXPECT_EQ(b.segments[0].deflection_unit, afm::DeflectionUnit::metre);
