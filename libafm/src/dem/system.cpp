@@ -49,6 +49,7 @@ struct Contact {
   double gap_offset = 0;       // particle pairs: R_i + R_j, so D = |x_j - x_i| - gap_offset
   double R_vdw = 0;            // radius in the vdW law (R_eq or R, times the radius fraction)
   double F_plateau = 0;        // vdW force for D <= D_in (constant there)
+  bool simple = false;         // linear normal (+ vdW) only: the lean loop of simple_forces()
   Vec3 xi;                     // tangential spring history
 };
 
@@ -256,7 +257,8 @@ struct System::Impl {
   std::unordered_map<int, std::string> names;
   std::vector<Resolved> table;  // ntypes x ntypes
   int ntypes = 0;
-  std::vector<Contact> pp, pw;
+  std::vector<Contact> pp, pw;  // the simple contacts first (build() partitions them)
+  std::size_t pp_simple = 0, pw_simple = 0;
   std::vector<Vec3> x_at_build;
   std::vector<double> inv_m, inv_I;  // per particle, 0 for kinematic (refreshed at build)
   double skin = 0, max_range = 0;
@@ -467,6 +469,13 @@ struct System::Impl {
         pw.push_back(c);
       }
     }
+    auto is_simple = [](const Contact& c) {
+      return !c.model->hertz && !c.model->tangential && c.model->extras.empty();
+    };
+    for (auto* list : {&pp, &pw})
+      for (auto& c : *list) c.simple = is_simple(c);
+    pp_simple = std::size_t(std::stable_partition(pp.begin(), pp.end(), is_simple) - pp.begin());
+    pw_simple = std::size_t(std::stable_partition(pw.begin(), pw.end(), is_simple) - pw.begin());
     x_at_build = std::move(x);
     inv_m.resize(n);
     inv_I.resize(n);
@@ -507,6 +516,50 @@ struct System::Impl {
     return ft;
   }
 
+  // The contacts that are a linear spring-dashpot (+ MFiX vdW) and nothing else, in a
+  // small loop of their own (no tangential history, no extras: everything stays in
+  // registers). Same kernels and the same force as the general loop below.
+  [[gnu::noinline]] void simple_forces() {
+    for (std::size_t k = 0; k < pp_simple; ++k) {
+      const Contact& c = pp[k];
+      Particle& pi = particles[c.i];
+      Particle& pj = particles[c.j];
+      const Resolved& m = *c.model;
+      const Vec3 d = pj.position_m - pi.position_m;
+      const double d2 = dot(d, d);
+      if (!(d2 > 0)) continue;
+      const double dist = std::sqrt(d2);
+      const double inv_d2 = 1.0 / d2;  // in parallel with the square root
+      const double inv_dist = dist * inv_d2;
+      const double D = dist - c.gap_offset;
+      double Fn = 0;
+      if (D < 0) {
+        const double vn = dot(pj.velocity_m_per_s - pi.velocity_m_per_s, d) * inv_dist;
+        Fn = forces::linear_spring_dashpot_force(m.kn, c.eta_n, -D, -vn);
+      }
+      if (m.cohesion)
+        Fn += D <= m.d_in ? c.F_plateau
+                          : forces::mfix_vdw_sphere_sphere_force(m.A, c.R_vdw, D, m.d_in, m.d_out, m.asperity);
+      const Vec3 f = (Fn * inv_dist) * d;
+      pi.force_N -= f;
+      pj.force_N += f;
+    }
+    for (std::size_t k = 0; k < pw_simple; ++k) {
+      const Contact& c = pw[k];
+      Particle& p = particles[c.i];
+      const Wall& w = walls[c.j];
+      const Resolved& m = *c.model;
+      const Vec3 n = w.normal;
+      const double D = dot(p.position_m - w.point_m, n) - p.radius_m;
+      double Fn = 0;
+      if (D < 0) Fn = forces::linear_spring_dashpot_force(m.kn, c.eta_n, -D, -dot(p.velocity_m_per_s, n));
+      if (m.cohesion)
+        Fn += D <= m.d_in ? c.F_plateau
+                          : forces::mfix_vdw_sphere_wall_force(m.A, c.R_vdw, D, m.d_in, m.d_out, m.asperity);
+      p.force_N += Fn * n;
+    }
+  }
+
   void compute_forces() {
     if (gravity) {
       for (auto& p : particles) p.force_N = p.kinematic ? Vec3{} : p.mass_kg * settings.gravity_m_per_s2;
@@ -527,7 +580,9 @@ struct System::Impl {
       pi.force_N += F * u;
       pj.force_N -= F * u;
     }
-    for (auto& c : pp) {
+    simple_forces();
+    for (std::size_t k = pp_simple; k < pp.size(); ++k) {
+      Contact& c = pp[k];
       Particle& pi = particles[c.i];
       Particle& pj = particles[c.j];
       const Resolved& m = *c.model;
@@ -569,7 +624,8 @@ struct System::Impl {
       pi.force_N -= Fn * n;
       pj.force_N += Fn * n;
     }
-    for (auto& c : pw) {
+    for (std::size_t k = pw_simple; k < pw.size(); ++k) {
+      Contact& c = pw[k];
       Particle& p = particles[c.i];
       const Wall& w = walls[c.j];
       const Resolved& m = *c.model;
@@ -646,17 +702,37 @@ struct System::Impl {
 
   // `count` velocity-Verlet steps. Between two steps the closing half kick of one and the
   // opening half kick of the next are one kick of dt (leapfrog form: the same trajectory,
-  // to rounding); the velocities are synchronised again at the end.
+  // to rounding), fused with the drift: x += dt v_old + (dt^2/m) F, v += (dt/m) F, so that
+  // the new position waits for the force through one multiply-add only. The velocities are
+  // synchronised again (closing half kick) at the end.
   void run(std::size_t count) {
     if (count == 0) return;
     prepare();
     const double dt = settings.time_step_s;
     kick(0.5 * dt);
-    for (std::size_t s = 1; s < count; ++s) {
-      drift_and_forces();
-      kick(dt);
-    }
     drift_and_forces();
+    const std::size_t n = particles.size();
+    for (std::size_t s = 1; s < count; ++s) {
+      double max_d2 = 0;
+      for (std::size_t i = 0; i < n; ++i) {
+        Particle& p = particles[i];
+        const Vec3 x_free = p.position_m + dt * p.velocity_m_per_s;
+        if (p.kinematic) {
+          p.position_m = x_free;
+        } else {
+          const double c = dt * inv_m[i];
+          p.position_m = x_free + (dt * c) * p.force_N;
+          p.velocity_m_per_s += c * p.force_N;
+          if (rotation) p.angular_velocity_rad_per_s += (dt * inv_I[i]) * p.torque_N_m;
+        }
+        const Vec3 d = p.position_m - x_at_build[i];
+        max_d2 = std::max(max_d2, dot(d, d));
+      }
+      if (max_d2 > 0.25 * skin * skin) build();
+      compute_forces();
+      time += dt;
+      ++steps;
+    }
     kick(0.5 * dt);
   }
   void step() {
