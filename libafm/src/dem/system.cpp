@@ -572,13 +572,15 @@ struct System::Impl {
       Particle& pi = particles[b.i];
       Particle& pj = particles[b.j];
       const Vec3 r = pj.position_m - pi.position_m;
-      const double L = norm(r);
-      if (L == 0) continue;
-      const Vec3 u = (1.0 / L) * r;
+      const double L2 = dot(r, r);
+      if (!(L2 > 0)) continue;
+      const double L = std::sqrt(L2);
+      const double inv_L = L * (1.0 / L2);  // the division in parallel with the square root
       const double F = b.stiffness_N_per_m * (L - b.rest_length_m) +
-                       b.damping_N_s_per_m * dot(pj.velocity_m_per_s - pi.velocity_m_per_s, u);
-      pi.force_N += F * u;
-      pj.force_N -= F * u;
+                       b.damping_N_s_per_m * (dot(pj.velocity_m_per_s - pi.velocity_m_per_s, r) * inv_L);
+      const Vec3 f = (F * inv_L) * r;
+      pi.force_N += f;
+      pj.force_N -= f;
     }
     simple_forces();
     for (std::size_t k = pp_simple; k < pp.size(); ++k) {
