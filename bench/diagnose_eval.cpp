@@ -1,0 +1,130 @@
+// Hidden-effect evaluation of `afm diagnose` (issue 8 "Done when": the right effect named
+// on >= 90 % of the generated curves, no false positive on the controls) and its speed
+// (< 2 s per curve for the full candidate set, quasi-static model, one core).
+//
+//   diagnose_eval [--values N] [--seeds N] [--no-pairs] [--verbose]
+//
+// Curves come from the quasi-static simulator with one hidden effect (N parameter values
+// across the effect's realistic range x N noise seeds, each seed with its own noise level
+// 0.05-0.2 nm rms and baseline offset), controls without one, and pairs of two effects
+// (libafm/src/diagnose/hidden_effects.hpp). Seeded and deterministic. Per effect the table
+// gives n, how often the effect is named first, the true parameter inside its 95 %
+// interval, the gap shrinking by >= 70 %, and the mean wall time. The speed figure is
+// printed with its ratio to one base-model simulation measured in the same run.
+#include <algorithm>
+#include <chrono>
+#include <cstdlib>
+#include <map>
+#include <string>
+#include <vector>
+
+#include <fmt/format.h>
+
+#include "diagnose/hidden_effects.hpp"
+
+namespace ev = afm::diagnose::eval;
+
+namespace {
+
+/// Seconds per base-model simulation (the PC probe, 2000 points), median of 21 runs.
+double base_simulation_s() {
+  const auto p = ev::pc_probe_in_air(1, 0.0, 0.0);
+  std::vector<double> t;
+  for (int i = 0; i < 21; ++i) {
+    const auto t0 = std::chrono::steady_clock::now();
+    const auto r = afm::sim::simulate(p);
+    t.push_back(std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count());
+    if (r.curve.segments.empty()) std::abort();
+  }
+  std::nth_element(t.begin(), t.begin() + 10, t.end());
+  return t[10];
+}
+
+struct Tally {
+  std::size_t n = 0, first = 0, interval = 0, shrink = 0, exact = 0;
+  double wall = 0.0, wall_max = 0.0;
+};
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  std::size_t values = 3, seeds = 2;
+  bool pairs = true, verbose = false;
+  for (int i = 1; i < argc; ++i) {
+    const std::string a = argv[i];
+    if (a == "--values" && i + 1 < argc) values = std::strtoul(argv[++i], nullptr, 10);
+    else if (a == "--seeds" && i + 1 < argc) seeds = std::strtoul(argv[++i], nullptr, 10);
+    else if (a == "--no-pairs") pairs = false;
+    else if (a == "--verbose") verbose = true;
+    else {
+      fmt::print(stderr, "usage: diagnose_eval [--values N] [--seeds N] [--no-pairs] [--verbose]\n");
+      return 1;
+    }
+  }
+  if (values == 0 || seeds == 0) {
+    fmt::print(stderr, "diagnose_eval: --values and --seeds must be >= 1\n");
+    return 1;
+  }
+  const double base_s = base_simulation_s();
+  const auto cases = ev::cases(values, seeds, pairs);
+  std::map<std::string, Tally> by_group;
+  std::vector<std::string> order;
+  std::vector<std::string> failures;
+  for (const auto& c : cases) {
+    const ev::Outcome o = ev::run(c);
+    if (!by_group.count(c.group)) order.push_back(c.group);
+    Tally& t = by_group[c.group];
+    ++t.n;
+    t.first += o.named_first;
+    t.interval += o.in_interval;
+    t.shrink += o.shrink70;
+    t.exact += o.exact;
+    t.wall += o.wall_s;
+    t.wall_max = std::max(t.wall_max, o.wall_s);
+    std::string named;
+    for (const auto& e : o.named) named += (named.empty() ? "" : ",") + e;
+    const std::string line = fmt::format(
+        "{:<19} {:<70} named [{}] {}{}{} shrink {:.0f} % value {:.4g} [{:.4g}, {:.4g}] {:.2f} s{}", c.group, c.label,
+        named, o.named_first ? "" : "MISS ", o.in_interval ? "" : "OUT ", o.shrink70 ? "" : "LOW ", o.shrink_pct,
+        o.value, o.low95, o.high95, o.wall_s, o.error.empty() ? "" : " error: " + o.error);
+    if (verbose) fmt::print("{}\n", line);
+    if (!o.named_first || !o.in_interval || !o.shrink70 || !o.error.empty()) failures.push_back(line);
+    std::fflush(stdout);
+  }
+
+  fmt::print("\nHidden-effect evaluation of afm diagnose ({} curves; {} values x {} seeds per effect)\n",
+             cases.size(), values, seeds);
+  fmt::print("{:<19} {:>4} {:>14} {:>14} {:>14} {:>12} {:>9} {:>9}\n", "group", "n", "named first", "in 95 % int.",
+             "shrink>=70 %", "only these", "s/curve", "max s");
+  std::size_t n_eff = 0, first_eff = 0;
+  double wall_all = 0.0, wall_max = 0.0;
+  std::size_t n_all = 0;
+  for (const auto& g : order) {
+    const Tally& t = by_group[g];
+    auto pct = [&](std::size_t k) { return fmt::format("{:>3} ({:3.0f} %)", k, 100.0 * double(k) / double(t.n)); };
+    fmt::print("{:<19} {:>4} {:>14} {:>14} {:>14} {:>12} {:>9.2f} {:>9.2f}\n", g, t.n, pct(t.first),
+               g == "control" || g == "pair" ? std::string("-") : pct(t.interval),
+               g == "control" ? std::string("-") : pct(t.shrink), pct(t.exact), t.wall / double(t.n), t.wall_max);
+    if (g != "control") {
+      n_eff += t.n;
+      first_eff += t.first;
+    }
+    wall_all += t.wall;
+    wall_max = std::max(wall_max, t.wall_max);
+    n_all += t.n;
+  }
+  const Tally ctl = by_group.count("control") ? by_group["control"] : Tally{};
+  const double rate = n_eff ? 100.0 * double(first_eff) / double(n_eff) : 0.0;
+  fmt::print("\ndetection rate (singles: named first; pairs: both named): {}/{} = {:.1f} % (target >= 90 %)\n",
+             first_eff, n_eff, rate);
+  fmt::print("false positives on the controls: {}/{} (target 0)\n", ctl.n - ctl.first, ctl.n);
+  const double s_per_curve = n_all ? wall_all / double(n_all) : 0.0;
+  fmt::print("speed: {:.3f} s per curve (max {:.3f} s; target < 2 s); baseline: one base simulation {:.3f} ms; "
+             "ratio {:.0f} base simulations per diagnosis\n",
+             s_per_curve, wall_max, base_s * 1e3, s_per_curve / base_s);
+  if (!failures.empty()) {
+    fmt::print("\ncases that missed a criterion:\n");
+    for (const auto& f : failures) fmt::print("  {}\n", f);
+  }
+  return 0;
+}
