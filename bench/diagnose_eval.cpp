@@ -2,7 +2,7 @@
 // on >= 90 % of the generated curves, no false positive on the controls) and its speed
 // (< 2 s per curve for the full candidate set, quasi-static model, one core).
 //
-//   diagnose_eval [--values N] [--seeds N] [--no-pairs] [--verbose]
+//   diagnose_eval [--values N] [--seeds N] [--no-pairs] [--verbose] [--only GROUP] [--model-points N]
 //
 // Curves come from the quasi-static simulator with one hidden effect (N parameter values
 // across the effect's realistic range x N noise seeds, each seed with its own noise level
@@ -13,6 +13,7 @@
 // printed with its ratio to one base-model simulation measured in the same run.
 #include <algorithm>
 #include <chrono>
+#include <ctime>
 #include <cstdlib>
 #include <map>
 #include <string>
@@ -26,23 +27,24 @@ namespace ev = afm::diagnose::eval;
 
 namespace {
 
-/// Seconds per base-model simulation (the PC probe, 2000 points), median of 21 runs.
+/// CPU seconds per base-model simulation (the PC probe, 2000 points), median of 9 runs;
+/// measured again beside every diagnosis so the ratio shares the machine's state.
 double base_simulation_s() {
   const auto p = ev::pc_probe_in_air(1, 0.0, 0.0);
   std::vector<double> t;
-  for (int i = 0; i < 21; ++i) {
-    const auto t0 = std::chrono::steady_clock::now();
+  for (int i = 0; i < 9; ++i) {
+    const std::clock_t c0 = std::clock();
     const auto r = afm::sim::simulate(p);
-    t.push_back(std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count());
+    t.push_back(static_cast<double>(std::clock() - c0) / CLOCKS_PER_SEC);
     if (r.curve.segments.empty()) std::abort();
   }
-  std::nth_element(t.begin(), t.begin() + 10, t.end());
-  return t[10];
+  std::nth_element(t.begin(), t.begin() + 4, t.end());
+  return t[4];
 }
 
 struct Tally {
   std::size_t n = 0, first = 0, interval = 0, shrink = 0, exact = 0;
-  double wall = 0.0, wall_max = 0.0;
+  double wall = 0.0, wall_max = 0.0;  // CPU seconds of the diagnoses
 };
 
 }  // namespace
@@ -50,14 +52,18 @@ struct Tally {
 int main(int argc, char** argv) {
   std::size_t values = 3, seeds = 2;
   bool pairs = true, verbose = false;
+  std::string only;
+  afm::diagnose::Options options;
   for (int i = 1; i < argc; ++i) {
     const std::string a = argv[i];
     if (a == "--values" && i + 1 < argc) values = std::strtoul(argv[++i], nullptr, 10);
     else if (a == "--seeds" && i + 1 < argc) seeds = std::strtoul(argv[++i], nullptr, 10);
     else if (a == "--no-pairs") pairs = false;
     else if (a == "--verbose") verbose = true;
+    else if (a == "--only" && i + 1 < argc) only = argv[++i];
+    else if (a == "--model-points" && i + 1 < argc) options.model_points = std::strtoul(argv[++i], nullptr, 10);
     else {
-      fmt::print(stderr, "usage: diagnose_eval [--values N] [--seeds N] [--no-pairs] [--verbose]\n");
+      fmt::print(stderr, "usage: diagnose_eval [--values N] [--seeds N] [--no-pairs] [--verbose] [--only GROUP] [--model-points N]\n");
       return 1;
     }
   }
@@ -65,13 +71,15 @@ int main(int argc, char** argv) {
     fmt::print(stderr, "diagnose_eval: --values and --seeds must be >= 1\n");
     return 1;
   }
-  const double base_s = base_simulation_s();
+  double base_sum = 0.0;
   const auto cases = ev::cases(values, seeds, pairs);
   std::map<std::string, Tally> by_group;
   std::vector<std::string> order;
   std::vector<std::string> failures;
   for (const auto& c : cases) {
-    const ev::Outcome o = ev::run(c);
+    if (!only.empty() && c.group != only) continue;
+    base_sum += base_simulation_s();
+    const ev::Outcome o = ev::run(c, options);
     if (!by_group.count(c.group)) order.push_back(c.group);
     Tally& t = by_group[c.group];
     ++t.n;
@@ -79,23 +87,24 @@ int main(int argc, char** argv) {
     t.interval += o.in_interval;
     t.shrink += o.shrink70;
     t.exact += o.exact;
-    t.wall += o.wall_s;
-    t.wall_max = std::max(t.wall_max, o.wall_s);
+    t.wall += o.cpu_s;
+    t.wall_max = std::max(t.wall_max, o.cpu_s);
     std::string named;
     for (const auto& e : o.named) named += (named.empty() ? "" : ",") + e;
     const std::string line = fmt::format(
         "{:<19} {:<70} named [{}] {}{}{} shrink {:.0f} % value {:.4g} [{:.4g}, {:.4g}] {:.2f} s{}", c.group, c.label,
         named, o.named_first ? "" : "MISS ", o.in_interval ? "" : "OUT ", o.shrink70 ? "" : "LOW ", o.shrink_pct,
-        o.value, o.low95, o.high95, o.wall_s, o.error.empty() ? "" : " error: " + o.error);
+        o.value, o.low95, o.high95, o.cpu_s, o.error.empty() ? "" : " error: " + o.error);
     if (verbose) fmt::print("{}\n", line);
-    if (!o.named_first || !o.in_interval || !o.shrink70 || !o.error.empty()) failures.push_back(line);
+    if (!o.named_first || !o.in_interval || !o.shrink70 || !o.error.empty())
+      failures.push_back(o.named_first ? line : line + "\n      first step: " + o.first_trials);
     std::fflush(stdout);
   }
 
   fmt::print("\nHidden-effect evaluation of afm diagnose ({} curves; {} values x {} seeds per effect)\n",
              cases.size(), values, seeds);
   fmt::print("{:<19} {:>4} {:>14} {:>14} {:>14} {:>12} {:>9} {:>9}\n", "group", "n", "named first", "in 95 % int.",
-             "shrink>=70 %", "only these", "s/curve", "max s");
+             "shrink>=70 %", "only these", "CPU s/curve", "max s");
   std::size_t n_eff = 0, first_eff = 0;
   double wall_all = 0.0, wall_max = 0.0;
   std::size_t n_all = 0;
@@ -119,8 +128,9 @@ int main(int argc, char** argv) {
              first_eff, n_eff, rate);
   fmt::print("false positives on the controls: {}/{} (target 0)\n", ctl.n - ctl.first, ctl.n);
   const double s_per_curve = n_all ? wall_all / double(n_all) : 0.0;
-  fmt::print("speed: {:.3f} s per curve (max {:.3f} s; target < 2 s); baseline: one base simulation {:.3f} ms; "
-             "ratio {:.0f} base simulations per diagnosis\n",
+  const double base_s = n_all ? base_sum / double(n_all) : 0.0;
+  fmt::print("speed (CPU time, one thread): {:.3f} s per curve (max {:.3f} s; target < 2 s); baseline: one base "
+             "simulation {:.3f} ms (measured beside each diagnosis); ratio {:.0f} base simulations per diagnosis\n",
              s_per_curve, wall_max, base_s * 1e3, s_per_curve / base_s);
   if (!failures.empty()) {
     fmt::print("\ncases that missed a criterion:\n");

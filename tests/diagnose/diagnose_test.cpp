@@ -149,6 +149,20 @@ TEST(Diagnose, CapillaryInHumidAir) {
   expect_recovered(param(r.steps.front(), "volume_m3"), 2e-24);
 }
 
+TEST(Diagnose, HydrodynamicDragInWater) {
+  // Lever + tip drag at 5 um/s: b = 6 pi eta R c = 5.7e-6 N s/m for c = 1e4, a force of
+  // 28 pN (0.28 nm deflection, 5.6 x the noise) opposite to the motion: the approach is
+  // raised and the retract lowered by it.
+  auto p = tip_in_water(101);
+  p.speed_m_per_s = 5e-6;
+  sim::HydrodynamicDrag h;
+  h.drag_coefficient = 1e4;
+  auto r = d::diagnose(measured(p, {h}));
+  expect_found_first(r, "hydrodynamic_drag");
+  EXPECT_EQ(r.missing_effects.size(), 1u);
+  expect_recovered(param(r.steps.front(), "drag_coefficient"), 1e4);
+}
+
 TEST(Diagnose, TwoHiddenEffectsAreBothFound) {
   sim::Asperity a;
   a.fraction = 0.332;

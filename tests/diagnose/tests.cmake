@@ -1,1 +1,2 @@
 afm_add_test(NAME test_diagnose SOURCES diagnose/diagnose_test.cpp)
+afm_add_test(NAME test_diagnose_eval SOURCES diagnose/eval_test.cpp LIBS fmt::fmt)

@@ -109,6 +109,10 @@ struct SimulationParameters {
   /// Retract ends at z = -retract_beyond_m; default: 1.3 x the predicted pull-off
   /// deflection + 5 nm, so the tip always separates.
   std::optional<double> retract_beyond_m;
+  /// With the automatic retract end: retract at least to z = -min_retract_beyond_m (the
+  /// diagnosis covers the measured range in one simulation, and still goes farther when
+  /// the model adheres longer). 0 = the automatic end alone.
+  double min_retract_beyond_m = 0.0;
   std::size_t points = 2000;       ///< approach + retract
   double noise_m = 0.0;            ///< Gaussian deflection noise (standard deviation)
   std::uint64_t seed = 1;

@@ -162,6 +162,7 @@ void SimulationParameters::validate(std::span<const Effect> effects) const {
   non_negative("start_gap_m", start_gap_m);
   non_negative("press_travel_m", press_travel_m);
   if (retract_beyond_m) non_negative("retract_beyond_m", *retract_beyond_m);
+  non_negative("min_retract_beyond_m", min_retract_beyond_m);
   non_negative("contact_stiffness_N_per_m", contact_stiffness_N_per_m);
   non_negative("series_stiffness_N_per_m", series_stiffness_N_per_m);
   non_negative("noise_m", noise_m);
@@ -242,7 +243,7 @@ SimulationResult simulate(const SimulationParameters& p, std::span<const Effect>
     double rupture = 0;
     for (const auto& c : m.capillary)
       rupture = std::max(rupture, forces::capillary_rupture_distance(c.volume_m3, c.contact_angle_rad));
-    beyond = 1.3 * max_attraction(m) / m.k_eff + 5e-9 + rupture;
+    beyond = std::max(1.3 * max_attraction(m) / m.k_eff + 5e-9 + rupture, p.min_retract_beyond_m);
   }
   const double z_min = -beyond;
   const double L_app = z_max, L_ret = z_max - z_min;

@@ -96,7 +96,8 @@ struct Prepared {
   std::vector<Region> region;
   std::vector<char> at_jump;       // sample next to a measured jump (snap-in, snap-off)
   std::size_t n_app = 0;
-  double sigma = 0.0;              // deflection noise (m)
+  double sigma = 0.0;              // deflection noise (m), residual scale
+  double noise_m = 0.0;            // deflection noise (m) from second differences
   double k = 0.0;
   double delta_meas = 0.0;         // measured pull-off deflection
   double z_contact = 0.0;
@@ -220,17 +221,11 @@ struct Evaluator {
     sim::SimulationParameters sp = p.base;
     if (m.fit_hamaker) sp.hamaker_J = std::pow(10.0, m.log10_hamaker);
     const auto eff = effects_of(m, p);
-    // The simulator picks a retract long enough for its own pull-off; extend it when the
-    // measurement goes farther back.
+    // The simulator picks a retract long enough for its own pull-off (so a model that
+    // adheres longer than the measurement still separates); it goes at least as far back
+    // as the measurement (base.min_retract_beyond_m), in one simulation.
     ++*simulations;
-    auto r = sim::simulate(sp, eff);
-    const Segment* ret = r.curve.find(SegmentKind::retract);
-    if (ret != nullptr && !ret->z_m.empty() && ret->z_m.back() > p.model_z_min_m) {
-      sp.retract_beyond_m = -p.model_z_min_m;
-      ++*simulations;
-      r = sim::simulate(sp, eff);
-    }
-    return r;
+    return sim::simulate(sp, eff);
   }
 
   // Model deflection and slope at measured z (model frame z - shift).
@@ -669,12 +664,16 @@ Gap gap_of(const Evaluator& ev, const Model& m, std::vector<ForceCurve>* model_c
   return g;
 }
 
-// Region whose squared residual contributes most.
-Region worst_region(const Gap& g) {
+// Region whose squared residual in excess of the noise (noise_nN rms per sample)
+// contributes most: where the residual sits above the noise, not merely the region with
+// the most samples when the whole curve is near the noise floor.
+Region worst_region(const Gap& g, double noise_nN) {
   std::size_t best = 0;
-  double worst = -1.0;
+  double worst = -std::numeric_limits<double>::infinity();
   for (std::size_t r = 0; r < kRegionCount; ++r) {
-    const double contrib = g.region_rms_nN[r] * g.region_rms_nN[r] * static_cast<double>(g.region_points[r]);
+    if (g.region_points[r] == 0) continue;
+    const double contrib = (g.region_rms_nN[r] * g.region_rms_nN[r] - noise_nN * noise_nN) *
+                           static_cast<double>(g.region_points[r]);
     if (contrib > worst) {
       worst = contrib;
       best = r;
@@ -765,6 +764,20 @@ Prepared prepare(const ForceCurve& c, const Options& o) {
     if (dd > std::max(8.0 * p.sigma, 3.0 * dz)) p.at_jump[i] = p.at_jump[i - 1] = 1;
   }
 
+  // Noise from the second differences of each segment: d[i+1] - 2 d[i] + d[i-1] has
+  // variance 6 sigma^2 for white noise and cancels linear trends (the contact slope);
+  // the median (0.6745 sd for a Gaussian) ignores the jumps and curved stretches. Unlike
+  // the baseline scatter it holds the noise of the whole curve, so the region where the
+  // residual sits above the noise can be told from the largest region at the noise.
+  {
+    std::vector<double> dd;
+    dd.reserve(p.z.size());
+    for (std::size_t i = 1; i + 1 < p.z.size(); ++i)
+      if (i != p.n_app && i + 1 != p.n_app) dd.push_back(std::fabs(p.d[i + 1] - 2.0 * p.d[i] + p.d[i - 1]));
+    std::nth_element(dd.begin(), dd.begin() + static_cast<std::ptrdiff_t>(dd.size() / 2), dd.end());
+    p.noise_m = dd.empty() ? p.sigma : dd[dd.size() / 2] / 0.6745 / std::sqrt(6.0);
+  }
+
   // Base model: metadata, and a z range covering the measured one around the contact.
   sim::SimulationParameters& b = p.base;
   b.spring_constant_N_per_m = p.k;
@@ -783,7 +796,8 @@ Prepared prepare(const ForceCurve& c, const Options& o) {
   b.press_travel_m = std::max(1e-9, z_hi - p.z_contact) + margin;
   b.retract_beyond_m.reset();
   p.model_z_min_m = b.start_gap_m - (p.z_contact - z_lo_ret) - 1e-9;
-  b.points = std::clamp<std::size_t>(std::min(p.z.size(), o.model_points), 200, 20000);
+  b.min_retract_beyond_m = std::max(0.0, -p.model_z_min_m);
+  b.points = std::clamp<std::size_t>(o.model_points, 200, 20000);
   b.noise_m = 0.0;
   b.environment = c.meta.environment.empty() ? "air" : c.meta.environment;
   // Model z = start_gap at the undeflected contact; measured contact at z_contact.
@@ -825,6 +839,10 @@ Result diagnose(std::span<const ForceCurve> measured, const Options& options) {
   curves.reserve(measured.size());
   for (const auto& c : measured) curves.push_back(prepare(c, options));
   const bool liquid = curves.front().liquid;
+  // Noise of the force residual (nN rms per sample) over the batch.
+  double noise_nN = 0.0;
+  for (const auto& p : curves) noise_nN += (p.noise_m * p.k * 1e9) * (p.noise_m * p.k * 1e9);
+  noise_nN = std::sqrt(noise_nN / static_cast<double>(curves.size()));
   Evaluator ev{&curves, &res.simulations};
 
   // Candidate list for this environment.
@@ -865,7 +883,7 @@ Result diagnose(std::span<const ForceCurve> measured, const Options& options) {
 
   std::vector<const CandidateDef*> remaining = cands;
   for (std::size_t step = 0; step < options.max_steps && !remaining.empty(); ++step) {
-    const Region where = worst_region(current_gap);
+    const Region where = worst_region(current_gap, noise_nN);
     const double where_rms = current_gap.region_rms_nN[static_cast<std::size_t>(where)];
     const double mean_where = mean_residual(ev, model, where);
     std::vector<Trial> trials;

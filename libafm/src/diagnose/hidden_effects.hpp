@@ -11,6 +11,7 @@
 #include <chrono>
 #include <cmath>
 #include <cstdint>
+#include <ctime>
 #include <string>
 #include <vector>
 
@@ -40,7 +41,9 @@ struct Outcome {
   double value = 0.0, low95 = 0.0, high95 = 0.0;
   std::vector<std::string> named;
   double wall_s = 0.0;
+  double cpu_s = 0.0;           ///< process CPU time of the diagnosis (one thread)
   std::string error;            ///< non-empty when the diagnosis threw
+  std::string first_trials;     ///< the first step's candidates: "effect dBIC reason; ..."
 };
 
 /// The thesis PC particle probe (R = 10 um, A = 0.111e-20 J, k = 0.31 N/m) in dry air.
@@ -251,9 +254,14 @@ inline Outcome run(const Case& c, const Options& options = {}) {
   try {
     auto r = sim::simulate(c.params, c.hidden);
     const auto t0 = std::chrono::steady_clock::now();
+    const std::clock_t c0 = std::clock();
     const Result res = diagnose(r.curve, options);
+    o.cpu_s = static_cast<double>(std::clock() - c0) / CLOCKS_PER_SEC;
     o.wall_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
     o.named = res.missing_effects;
+    if (!res.trials.empty())
+      for (const auto& t : res.trials.front())
+        o.first_trials += fmt::format("{}{} {:.1f} ({})", o.first_trials.empty() ? "" : "; ", t.effect, t.delta_bic, t.reason);
     auto named = [&](const std::string& e) {
       return std::find(o.named.begin(), o.named.end(), e) != o.named.end();
     };
