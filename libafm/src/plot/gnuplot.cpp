@@ -81,6 +81,9 @@ std::string figure_body(const Figure& f, const std::string& prefix) {
   s << "set grid lc rgb \"#e0e0e0\"\nset border lw 1.2\nset tics out nomirror\n";
   if (f.key == "off") s << "unset key\n";
   else s << "set key " << f.key << " box opaque samplen 2\n";
+  // A key below the plot needs room under the x label (else the opaque box covers it).
+  if (f.key.rfind("below", 0) == 0) s << "set bmargin 7\n";
+  else s << "unset bmargin\n";
   if (f.x_range) s << "set xrange [" << num(f.x_range->first) << ":" << num(f.x_range->second) << "]\n";
   else s << "set xrange [*:*]\n";
   if (f.y_range) s << "set yrange [" << num(f.y_range->first) << ":" << num(f.y_range->second) << "]\n";
