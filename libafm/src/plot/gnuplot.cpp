@@ -82,7 +82,12 @@ std::string figure_body(const Figure& f, const std::string& prefix) {
   if (f.key == "off") s << "unset key\n";
   else s << "set key " << f.key << " box opaque samplen 2\n";
   // A key below the plot needs room under the x label (else the opaque box covers it).
-  if (f.key.rfind("below", 0) == 0) s << "set bmargin 7\n";
+  if (f.key.rfind("below", 0) == 0) {
+    // Up to one key row per entry (narrow panels stack them): x label + tics + rows.
+    std::size_t entries = f.markers.size();
+    for (const auto& ser : f.series) entries += ser.label.empty() ? 0 : 1;
+    s << "set bmargin " << 4 + std::max<std::size_t>(entries, 2) << "\n";
+  }
   else s << "unset bmargin\n";
   if (f.x_range) s << "set xrange [" << num(f.x_range->first) << ":" << num(f.x_range->second) << "]\n";
   else s << "set xrange [*:*]\n";
