@@ -1,5 +1,6 @@
 // afm simulate -o curve.csv [effects...]: synthetic force curves from the quasi-static
-// simulator (afm/simulate.hpp), the effects added one by one. See docs/dem.md.
+// simulator (afm/simulate.hpp), the effects added one by one, written as native CSV or as
+// a JPK text export (--format, default by extension). See docs/dem.md.
 #include <cctype>
 #include <chrono>
 #include <filesystem>

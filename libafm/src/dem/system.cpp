@@ -83,6 +83,25 @@ double extras_force(const std::vector<PairForce>& extras, double R, double D, do
 
 std::uint64_t key(std::uint32_t i, std::uint32_t j) { return (std::uint64_t(i) << 32) | j; }
 
+// Centre-to-centre geometry of a particle pair: d = x_j - x_i, 1/|d| and the surface gap
+// D = |d| - (R_i + R_j). 1/|d| is sqrt(d2)/d2 so that the division runs in parallel with
+// the square root instead of after it (both are on the step's critical path); the same
+// value to an ulp. False for coincident centres (no normal).
+struct PairGeometry {
+  Vec3 d;
+  double dist = 0, inv_dist = 0, D = 0;
+};
+inline bool pair_geometry(const Particle& pi, const Particle& pj, double radius_sum, PairGeometry& g) {
+  g.d = pj.position_m - pi.position_m;
+  const double d2 = dot(g.d, g.d);
+  if (!(d2 > 0)) return false;
+  g.dist = std::sqrt(d2);
+  const double inv_d2 = 1.0 / d2;
+  g.inv_dist = g.dist * inv_d2;
+  g.D = g.dist - radius_sum;
+  return true;
+}
+
 }  // namespace
 
 // --- PairModel -----------------------------------------------------------------------
@@ -525,13 +544,10 @@ struct System::Impl {
       Particle& pi = particles[c.i];
       Particle& pj = particles[c.j];
       const Resolved& m = *c.model;
-      const Vec3 d = pj.position_m - pi.position_m;
-      const double d2 = dot(d, d);
-      if (!(d2 > 0)) continue;
-      const double dist = std::sqrt(d2);
-      const double inv_d2 = 1.0 / d2;  // in parallel with the square root
-      const double inv_dist = dist * inv_d2;
-      const double D = dist - c.gap_offset;
+      PairGeometry g;
+      if (!pair_geometry(pi, pj, c.gap_offset, g)) continue;
+      const Vec3& d = g.d;
+      const double inv_dist = g.inv_dist, D = g.D;
       double Fn = 0;
       if (D < 0) {
         const double vn = dot(pj.velocity_m_per_s - pi.velocity_m_per_s, d) * inv_dist;
@@ -588,16 +604,11 @@ struct System::Impl {
       Particle& pi = particles[c.i];
       Particle& pj = particles[c.j];
       const Resolved& m = *c.model;
-      const Vec3 d = pj.position_m - pi.position_m;
-      const double d2 = dot(d, d);
-      if (!(d2 > 0)) continue;
-      // 1/|d| as sqrt(d2)/d2: the division runs in parallel with the square root instead
-      // of after it (both are on the step's critical path); the same value to an ulp.
-      const double dist = std::sqrt(d2);
-      const double inv_d2 = 1.0 / d2;
-      const double inv_dist = dist * inv_d2;
+      PairGeometry g;
+      if (!pair_geometry(pi, pj, c.gap_offset, g)) continue;
+      const Vec3& d = g.d;
+      const double inv_dist = g.inv_dist, D = g.D;
       const Vec3 n = inv_dist * d;
-      const double D = dist - c.gap_offset;
       const Vec3 vrel = pj.velocity_m_per_s - pi.velocity_m_per_s;
       const double vn = dot(vrel, d) * inv_dist;  // separation rate
       double Fn = 0;
