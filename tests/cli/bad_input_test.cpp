@@ -236,3 +236,60 @@ TEST(Help, ExitCodesAreDocumented) {
         << args << ": " << r.out;
   }
 }
+
+// ---------------------------------------------------------------------------------------
+// Other commands with broken inputs (second round of checks).
+
+// An empty line-scan file said "need at least 3 points, found 0"; a short last row had
+// no hint that the file was cut. Both now say what they are.
+TEST_F(BadInput, FrictionLoopEmptyAndTruncatedLineScans) {
+  const auto empty = file("loop_empty.csv", "");
+  auto r = run_afm("friction loop '" + empty + "'");
+  EXPECT_EQ(r.exit_code, 2);
+  EXPECT_EQ(r.err, "afm: " + empty +
+                       ": friction line-scan reader: empty file (expected [position,] trace, retrace columns)\n");
+  const auto blank = file("loop_blank.csv", "\n  \n");
+  r = run_afm("friction loop '" + blank + "'");
+  EXPECT_EQ(r.exit_code, 2);
+  EXPECT_EQ(r.err, "afm: " + blank +
+                       ": friction line-scan reader: empty file (expected [position,] trace, retrace columns)\n");
+  const auto trunc = file("loop_trunc.csv", "trace_V,retrace_V\n0.1,-0.1\n0.1,-0.1\n0.1\n");
+  r = run_afm("friction loop '" + trunc + "'");
+  EXPECT_EQ(r.exit_code, 2);
+  EXPECT_EQ(r.err, "afm: " + trunc +
+                       ": line 4: friction line-scan reader: expected 2 cells, found 1 (truncated last row?)\n");
+  const auto nan = file("loop_nan.csv", "trace_V,retrace_V\n0.1,-0.1\nnan,-0.1\n0.2,-0.1\n");
+  r = run_afm("friction loop '" + nan + "'");
+  EXPECT_EQ(r.exit_code, 2);
+  EXPECT_EQ(r.err, "afm: " + nan +
+                       ": line 3, column 1: column 'trace_V': non-finite value 'nan' (NaN and infinity are not "
+                       "accepted)\n");
+}
+
+// A folder of mixed good and bad files given to afm pulloff (shell glob): the good curves
+// give their result, every bad one is named with its reason, exit 3; the folder itself is
+// refused with a hint.
+TEST_F(BadInput, PulloffOverAFolderOfMixedFiles) {
+  // A shipped campaign curve (data/thesis-campaign) is the good one.
+  const std::string good = (afm::test::source_dir() / "data" / "thesis-campaign" / "GGBFS_001.csv.gz").string();
+  const auto empty = file("mixed/empty.csv", "");
+  const auto nan = file("mixed/nan.csv", kHead + "approach,0,0\napproach,1,nan\napproach,2,1\n");
+  const auto unit = file("mixed/unit.csv", "# afm-curve: 1\nsegment,z_furlong,deflection_nm\napproach,0,0\n");
+  const auto gz = file("mixed/cut.csv.gz", std::string("\x1f\x8b\x08\x00\x00\x00\x00\x00\x00\x03", 10) + "abc");
+  fs::create_directories(dir_ / "mixed" / "sub");
+  const auto r = run_afm("pulloff '" + good + "' '" + empty + "' '" + nan + "' '" + unit + "' '" + gz + "' '" +
+                         (dir_ / "mixed" / "sub").string() + "'");
+  EXPECT_EQ(r.exit_code, 3) << r.out << r.err;
+  EXPECT_NE(r.err.find(empty + ": empty file\n"), std::string::npos) << r.err;
+  EXPECT_NE(r.err.find(nan + ": line 5, column 3: column 'deflection_nm': non-finite value 'nan'"), std::string::npos)
+      << r.err;
+  EXPECT_NE(r.err.find(unit + ": line 2, column 2: column 'z_furlong': unknown unit 'furlong'"), std::string::npos)
+      << r.err;
+  EXPECT_NE(r.err.find(gz + ": byte "), std::string::npos) << r.err;
+  EXPECT_NE(r.err.find("gzip: compressed data truncated or corrupt"), std::string::npos) << r.err;
+  EXPECT_NE(r.err.find("sub: is a directory, not a curve file (give the files in it)"), std::string::npos) << r.err;
+  // No NaN anywhere in the printed result.
+  EXPECT_EQ(r.out.find("nan"), std::string::npos) << r.out;
+  EXPECT_NE(r.out.find("GGBFS: n = 1"), std::string::npos) << r.out;
+  EXPECT_EQ(run_afm("pulloff '" + empty + "' '" + nan + "'").exit_code, 2);
+}

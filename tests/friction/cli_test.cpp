@@ -1,7 +1,9 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <filesystem>
 #include <fstream>
+#include <sstream>
 
 #include <nlohmann/json.hpp>
 
@@ -143,4 +145,89 @@ TEST(FrictionCli, MacroCompareLoadAndGenerate) {
   std::ifstream f(afm::test::source_dir() / "data" / "friction" / "pc_pc_dry_air.csv", std::ios::binary);
   const std::string shipped((std::istreambuf_iterator<char>(f)), std::istreambuf_iterator<char>());
   EXPECT_EQ(r.out, shipped);
+}
+
+// afm friction loop: the hand-made line W = 1, 1, 3, 3 (offset 0.5) of loop_test.cpp:
+// W = 2 +- t(0.975, 5/3) sqrt(1/2) = 3.70682 (n_eff = 8/3); two lines add the t-based
+// mean over lines; the calibration's u95 enters the friction's.
+TEST(FrictionCli, LoopPrintsUncertaintiesAndTheMeanOverLines) {
+  const auto dir = afm::test::temp_dir("friction-cli-loop");
+  const auto a = dir / "a.csv", b = dir / "b.csv";
+  afm::test::write_file(a, "trace_V,retrace_V\n1.5,-0.5\n1.5,-0.5\n3.5,-2.5\n3.5,-2.5\n");
+  afm::test::write_file(b, "trace_V,retrace_V\n2.5,-1.5\n2.5,-1.5\n2.5,-1.5\n2.5,-1.5\n");  // W = 2.0 flat
+  auto r = afm::test::run_afm("friction loop '" + a.string() + "' --edge-fraction 0 --json");
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  auto j = nlohmann::json::parse(r.out);
+  EXPECT_DOUBLE_EQ(j["half_width"].get<double>(), 2.0);
+  EXPECT_NEAR(j["half_width_u95"].get<double>(), 5.242265 * std::sqrt(0.5), 1e-5);
+  EXPECT_NEAR(j["half_width_effective_points"].get<double>(), 8.0 / 3.0, 1e-12);
+  EXPECT_DOUBLE_EQ(j["offset_u95"].get<double>(), 0.0);
+  EXPECT_TRUE(j["friction_u95_N"].is_null());
+  r = afm::test::run_afm("friction loop '" + a.string() + "' --edge-fraction 0");
+  EXPECT_NE(r.out.find("half loop width 2 +- 3.7 V (95 %, 2.7 effective of 4 points"), std::string::npos) << r.out;
+
+  // Two lines: W = 2.0 and 2.0 -> mean 2, sd 0; offsets 0.5 and 0.5.
+  r = afm::test::run_afm("friction loop '" + a.string() + "' '" + b.string() +
+                         "' --edge-fraction 0 --calibration 10nN/V --calibration-u95 1nN/V --json");
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  j = nlohmann::json::parse(r.out);
+  ASSERT_EQ(j["results"].size(), 2u);
+  const auto& m = j["mean_over_lines"];
+  EXPECT_EQ(m["lines"].get<int>(), 2);
+  EXPECT_DOUBLE_EQ(m["half_width"].get<double>(), 2.0);
+  EXPECT_DOUBLE_EQ(m["half_width_u95"].get<double>(), 0.0);
+  EXPECT_NEAR(m["friction_N"].get<double>(), 20e-9, 1e-20);
+  // The flat line b has se 0, so its friction u95 is the calibration's alone: W U_alpha
+  // with k = 1.96 (infinite dof), 2 * 1 nN/V = 2 nN.
+  EXPECT_NEAR(j["results"][1]["friction_u95_N"].get<double>(), 2e-9, 1e-15);
+  // --calibration-u95 without --calibration is a usage error.
+  r = afm::test::run_afm("friction loop '" + a.string() + "' --calibration-u95 1nN/V");
+  EXPECT_EQ(r.exit_code, 1);
+  EXPECT_NE(r.err.find("--calibration-u95 needs --calibration"), std::string::npos) << r.err;
+}
+
+// afm friction wedge: the forward model of a facet (mu 0.18, alpha 35 nN/V, L 40 nN,
+// A 12 nN, 54.74 deg) with an alternating +-0.01 V ripple on the trace, so the loops'
+// standard errors are known: W_i alternates W +- 0.005, se = sd / sqrt(n) with n_eff capped
+// at n (anticorrelated); the angle's u95 widens the calibration's.
+TEST(FrictionCli, WedgeReportsCalibrationUncertainty) {
+  const double mu = 0.18, alpha = 35e-9, L = 40e-9, A = 12e-9, th = 54.74 * 3.14159265358979323846 / 180.0;
+  const double s = std::sin(th), c = std::cos(th);
+  const double Tu = (L * s + mu * (L * c + A)) / (c - mu * s), Td = (L * s - mu * (L * c + A)) / (c + mu * s);
+  const double W = 0.5 * (Tu - Td) / alpha, D = 0.5 * (Tu + Td) / alpha, Wf = mu * (L + A) / alpha;
+  const auto dir = afm::test::temp_dir("friction-cli-wedge");
+  auto write_line = [](const std::filesystem::path& p, double w, double d) {
+    std::ostringstream t;
+    t.precision(12);
+    t << "trace_V,retrace_V\n";
+    for (int i = 0; i < 40; ++i) t << d + w + (i % 2 ? 0.01 : -0.01) << "," << d - w << "\n";
+    afm::test::write_file(p, t.str());
+  };
+  write_line(dir / "flat.csv", Wf, 0.07);
+  write_line(dir / "slope.csv", W, D + 0.07);
+  const std::string base = "friction wedge --flat '" + (dir / "flat.csv").string() + "' --slope '" +
+                           (dir / "slope.csv").string() + "' --angle 54.74deg --load 40nN --adhesion 12nN --edge-fraction 0";
+  auto r = afm::test::run_afm(base + " --json");
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  auto j = nlohmann::json::parse(r.out);
+  // The ripple is symmetric in pairs, so the means are unchanged: the forward values come back.
+  EXPECT_NEAR(j["calibration_N_per_V"].get<double>(), alpha, 1e-6 * alpha);
+  EXPECT_NEAR(j["mu"].get<double>(), mu, 1e-6);
+  // se of W and Delta on each line: sd = 0.005 sqrt(40/39), n_eff = 40, se = sd / sqrt(40).
+  const double se = 0.005 * std::sqrt(40.0 / 39.0) / std::sqrt(40.0);
+  EXPECT_NEAR(j["slope"]["half_width_se"].get<double>(), se, 1e-12);
+  const double u_no_angle = j["calibration_u95_N_per_V"].get<double>();
+  EXPECT_GT(u_no_angle, 0.0);
+  EXPECT_DOUBLE_EQ(u_no_angle, j["uncertainty"]["calibration_N_per_V"]["u95"].get<double>());
+  // W and Delta move together here (the ripple is on the trace only): r = +1 on both lines.
+  double share_sum = 0.0;
+  for (const auto& b : j["uncertainty"]["calibration_N_per_V"]["budget"]) share_sum += b["share"].get<double>();
+  EXPECT_NEAR(share_sum, 1.0, 1e-9);
+  r = afm::test::run_afm(base + " --angle-u95 1deg --json");
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  j = nlohmann::json::parse(r.out);
+  EXPECT_GT(j["calibration_u95_N_per_V"].get<double>(), u_no_angle);
+  r = afm::test::run_afm(base);
+  EXPECT_NE(r.out.find("lateral calibration alpha = 35 +- "), std::string::npos) << r.out;
+  EXPECT_NE(r.out.find("alpha budget: W_slope"), std::string::npos) << r.out;
 }

@@ -2,29 +2,35 @@
 
 #include <cmath>
 
+#include "afm/contact.hpp"
 #include "afm/error.hpp"
 #include "afm/friction.hpp"
 #include "friction/contact_area.hpp"
 #include "test_support.hpp"
 
 namespace fr = afm::friction;
-namespace fd = afm::friction::detail;
+namespace ct = afm::contact;
 
 // JKR and DMT radii against the COS form: a(L)/a(0) with Lc = (3/2) pi W R (JKR, alpha 1)
 // and Lc = 2 pi W R (DMT, alpha 0).
 TEST(ContactArea, JkrAndDmtAreTheCosLimits) {
-  const double R = 30e-9, K = 4.0 / 3.0 * 50e9, W = 0.05;
-  const double Lc_jkr = 1.5 * fd::kPi * W * R, Lc_dmt = 2.0 * fd::kPi * W * R;
+  const double R = 30e-9, Es = 50e9, K = 4.0 / 3.0 * Es, W = 0.05;
+  const double Lc_jkr = 1.5 * ct::kPi * W * R, Lc_dmt = 2.0 * ct::kPi * W * R;
   for (double L : {-0.9 * Lc_jkr, -0.3 * Lc_jkr, 0.0, 5e-9, 40e-9}) {
-    EXPECT_NEAR(fd::jkr_contact_radius(R, K, W, L) / fd::jkr_contact_radius(R, K, W, 0.0),
-                fd::cos_contact_radius_ratio(1.0, L / Lc_jkr), 1e-12);
-    EXPECT_NEAR(fd::dmt_contact_radius(R, K, W, L) / fd::dmt_contact_radius(R, K, W, 0.0),
-                fd::cos_contact_radius_ratio(0.0, L / Lc_dmt), 1e-12);
+    EXPECT_NEAR(ct::jkr_contact_radius(R, Es, W, L) / ct::jkr_contact_radius(R, Es, W, 0.0),
+                ct::cos_contact_radius_ratio(1.0, L / Lc_jkr), 1e-12);
+    EXPECT_NEAR(ct::dmt_contact_radius(R, Es, W, L) / ct::dmt_contact_radius(R, Es, W, 0.0),
+                ct::cos_contact_radius_ratio(0.0, L / Lc_dmt), 1e-12);
   }
-  // Hand-computed JKR zero-load radius: a0^3 = R/K * 6 pi W R.
-  EXPECT_NEAR(fd::jkr_contact_radius(R, K, W, 0.0), std::cbrt(R / K * 6.0 * fd::kPi * W * R), 1e-20);
+  // Hand-computed zero-load radii: JKR a0^3 = R/K * 6 pi W R, DMT a0^3 = R/K * 2 pi W R.
+  EXPECT_NEAR(ct::jkr_contact_radius(R, Es, W, 0.0), std::cbrt(R / K * 6.0 * ct::kPi * W * R), 1e-20);
+  EXPECT_NEAR(ct::dmt_contact_radius(R, Es, W, 0.0), std::cbrt(R / K * 2.0 * ct::kPi * W * R), 1e-20);
+  // W back from the pull-off force (thesis eq. 3.2 inverted).
+  EXPECT_NEAR(ct::work_of_adhesion_from_pulloff(Lc_jkr, R, ct::kJkrCoefficient), W, 1e-15);
   // At the JKR pull-off L = -Lc the radius is a0 / 4^(1/3).
-  EXPECT_NEAR(fd::cos_contact_radius_ratio(1.0, -1.0), std::pow(0.25, 1.0 / 3.0), 1e-12);
+  EXPECT_NEAR(ct::cos_contact_radius_ratio(1.0, -1.0), std::pow(0.25, 1.0 / 3.0), 1e-12);
+  // The friction kernel is f0 (a/a0)^2.
+  EXPECT_NEAR(afm::friction::detail::cos_friction(2e-9, Lc_jkr, 1.0, 0.0), 2e-9, 1e-22);
 }
 
 TEST(LoadFit, AmontonsExactLine) {
@@ -73,10 +79,10 @@ TEST(LoadFit, ShippedJkrSeries) {
   EXPECT_LE(std::fabs(cos->find("alpha")->value - 1.0), cos->find("alpha")->u95 + 1e-9);
   // tau = f0 / (pi a0^2), a0^3 = R/K 6 pi W R with W = Lc / (1.5 pi R).
   const double Lc = jkr->find("Lc_N")->value, f0 = jkr->find("f0_N")->value;
-  const double W = Lc / (1.5 * fd::kPi * 30e-9);
-  const double a0 = std::cbrt(30e-9 / (4.0 / 3.0 * 50e9) * 6.0 * fd::kPi * W * 30e-9);
+  const double W = Lc / (1.5 * ct::kPi * 30e-9);
+  const double a0 = std::cbrt(30e-9 / (4.0 / 3.0 * 50e9) * 6.0 * ct::kPi * W * 30e-9);
   ASSERT_NE(jkr->find("tau_Pa"), nullptr);
-  EXPECT_NEAR(jkr->find("tau_Pa")->value, f0 / (fd::kPi * a0 * a0), 1e-6 * f0 / (fd::kPi * a0 * a0));
+  EXPECT_NEAR(jkr->find("tau_Pa")->value, f0 / (ct::kPi * a0 * a0), 1e-6 * f0 / (ct::kPi * a0 * a0));
 }
 
 TEST(LoadFit, TooFewPoints) {

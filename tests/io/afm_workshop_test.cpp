@@ -9,9 +9,12 @@
 
 #include "afm/error.hpp"
 #include "afm/io.hpp"
+#include "io_test_util.hpp"
 #include "test_support.hpp"
 
 namespace fs = std::filesystem;
+using afm::test::slurp;
+using afm::test::parse_error_of;
 using afm::test::real_file;
 
 namespace {
@@ -27,11 +30,6 @@ afm::io::ReadOptions with_k20_sens1e8() {
   o.overrides.spring_constant_N_per_m = 20.0;
   o.overrides.deflection_sensitivity_m_per_V = 1e-8;
   return o;
-}
-
-std::string slurp(const fs::path& p) {
-  std::ifstream in(p, std::ios::binary);
-  return std::string(std::istreambuf_iterator<char>(in), std::istreambuf_iterator<char>());
 }
 
 std::string replace_once(std::string s, const std::string& from, const std::string& to) {
@@ -52,15 +50,6 @@ void write_zip(const fs::path& path, const std::vector<std::pair<std::string, st
     ASSERT_GE(zip_file_add(za, name.c_str(), src, ZIP_FL_OVERWRITE), 0);
   }
   ASSERT_EQ(zip_close(za), 0);
-}
-
-std::string parse_error_of(const fs::path& p, const afm::io::ReadOptions& o = {}) {
-  try {
-    (void)afm::io::read_all(p, o);
-  } catch (const afm::ParseError& e) {
-    return e.what();
-  }
-  return "(no ParseError)";
 }
 
 }  // namespace

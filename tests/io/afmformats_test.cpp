@@ -10,9 +10,12 @@
 
 #include "afm/error.hpp"
 #include "afm/io.hpp"
+#include "io_test_util.hpp"
 #include "test_support.hpp"
 
 namespace fs = std::filesystem;
+using afm::test::slurp;
+using afm::test::parse_error_of;
 using afm::test::real_file;
 
 namespace {
@@ -21,20 +24,6 @@ const char* kH5 = "afmformats-export/fmt-hdf5-fd_version_0.13.3.h5";
 const char* kTab = "afmformats-export/fmt-tab-fd_version_0.13.3.tab";
 constexpr double kK = 0.02230065831827453;
 constexpr double kSens = 9.120708714532604e-08;
-
-std::string slurp(const fs::path& p) {
-  std::ifstream in(p, std::ios::binary);
-  return std::string(std::istreambuf_iterator<char>(in), std::istreambuf_iterator<char>());
-}
-
-std::string parse_error_of(const fs::path& p, const afm::io::ReadOptions& o = {}) {
-  try {
-    (void)afm::io::read_all(p, o);
-  } catch (const afm::ParseError& e) {
-    return e.what();
-  }
-  return "(no ParseError)";
-}
 
 std::vector<double> flat(const afm::ForceCurve& c, std::vector<double> afm::Segment::*field) {
   std::vector<double> out;

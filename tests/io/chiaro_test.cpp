@@ -11,19 +11,17 @@
 
 #include "afm/error.hpp"
 #include "afm/io.hpp"
+#include "io_test_util.hpp"
 #include "test_support.hpp"
 
 namespace fs = std::filesystem;
+using afm::test::slurp;
+using afm::test::parse_error_of;
 using afm::test::real_file;
 
 namespace {
 
 const char* kZip = "chiaro-txt/fmt-chiaro-txt_AEBP1_Indentation_002.zip";
-
-std::string slurp(const fs::path& p) {
-  std::ifstream in(p, std::ios::binary);
-  return std::string(std::istreambuf_iterator<char>(in), std::istreambuf_iterator<char>());
-}
 
 /// The txt inside the real zip, read with libzip directly (independent of the reader).
 std::string inner_text() {
@@ -39,15 +37,6 @@ std::string inner_text() {
   zip_close(za);
   out.resize(n < 0 ? 0 : static_cast<std::size_t>(n));
   return out;
-}
-
-std::string parse_error_of(const fs::path& p) {
-  try {
-    (void)afm::io::read_all(p);
-  } catch (const afm::ParseError& e) {
-    return e.what();
-  }
-  return "(no ParseError)";
 }
 
 std::vector<double> all_forces(const afm::ForceCurve& c) {

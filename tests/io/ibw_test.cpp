@@ -10,17 +10,14 @@
 
 #include "afm/error.hpp"
 #include "afm/io.hpp"
+#include "io_test_util.hpp"
 #include "test_support.hpp"
 
 namespace fs = std::filesystem;
+using afm::test::slurp;
 using afm::SegmentKind;
 
 namespace {
-
-std::string slurp(const fs::path& p) {
-  std::ifstream in(p, std::ios::binary);
-  return std::string(std::istreambuf_iterator<char>(in), std::istreambuf_iterator<char>());
-}
 
 float f32_at(const std::string& b, std::size_t off) {
   float f;

@@ -10,17 +10,15 @@
 
 #include "afm/error.hpp"
 #include "afm/io.hpp"
+#include "io_test_util.hpp"
 #include "test_support.hpp"
 
 namespace fs = std::filesystem;
+using afm::test::slurp;
 using afm::SegmentKind;
 
 namespace {
 
-std::string slurp(const fs::path& p) {
-  std::ifstream in(p, std::ios::binary);
-  return std::string(std::istreambuf_iterator<char>(in), std::istreambuf_iterator<char>());
-}
 std::int32_t i32_at(const std::string& b, std::size_t off) {
   std::int32_t v;
   std::memcpy(&v, b.data() + off, 4);

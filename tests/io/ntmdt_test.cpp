@@ -9,28 +9,17 @@
 #include "afm/error.hpp"
 #include "afm/io.hpp"
 #include "afm/units.hpp"
+#include "io_test_util.hpp"
 #include "test_support.hpp"
 
 namespace fs = std::filesystem;
+using afm::test::slurp;
+using afm::test::parse_error_of;
 using afm::test::real_file;
 
 namespace {
 
 const char* kFile = "ntmdt-txt/fmt-ntmdt-txt-fd_2015_01_17_gel4-0,1_mQ_adh_6B_Curve_DFL_Height_51.txt";
-
-std::string slurp(const fs::path& p) {
-  std::ifstream in(p, std::ios::binary);
-  return std::string(std::istreambuf_iterator<char>(in), std::istreambuf_iterator<char>());
-}
-
-std::string parse_error_of(const fs::path& p, const afm::io::ReadOptions& o = {}) {
-  try {
-    (void)afm::io::read_all(p, o);
-  } catch (const afm::ParseError& e) {
-    return e.what();
-  }
-  return "(no ParseError)";
-}
 
 /// The detected format, or "" when none matches (other readers may claim plain tables).
 std::string detected(const fs::path& p) {

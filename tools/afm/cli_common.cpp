@@ -52,6 +52,27 @@ void add_input_options(CLI::App* app, InputOptions& o, bool files_required) {
                   "Tip radius with unit, e.g. 20nm (overrides the file)");
 }
 
+std::size_t read_all_curves(io::CurveReader& reader, const std::string& file,
+                            const std::function<void(std::size_t, ForceCurve&)>& on_curve,
+                            std::vector<FileError>& errors) {
+  std::size_t index = 0;
+  while (true) {
+    std::optional<ForceCurve> c;
+    try {
+      c = reader.next();
+    } catch (const Error& e) {
+      errors.push_back({file, e.what()});
+      if (!reader.can_continue()) break;
+      ++index;
+      continue;
+    }
+    if (!c) break;
+    on_curve(index, *c);
+    ++index;
+  }
+  return index;
+}
+
 void for_each_curve(const InputOptions& in,
                     const std::function<void(const std::string&, std::size_t, ForceCurve&)>& on_curve,
                     std::vector<FileError>& errors) {
@@ -59,25 +80,13 @@ void for_each_curve(const InputOptions& in,
   for (const auto& file : in.files) {
     try {
       auto reader = io::open(file, ro);
-      std::size_t index = 0;
-      while (true) {
-        std::optional<ForceCurve> c;
+      read_all_curves(*reader, file, [&](std::size_t index, ForceCurve& c) {
         try {
-          c = reader->next();
-        } catch (const Error& e) {
-          errors.push_back({file, e.what()});
-          if (!reader->can_continue()) break;
-          ++index;
-          continue;
-        }
-        if (!c) break;
-        try {
-          on_curve(file, index, *c);
+          on_curve(file, index, c);
         } catch (const Error& e) {
           errors.push_back({file + (index > 0 ? fmt::format(" (curve {})", index) : ""), e.what()});
         }
-        ++index;
-      }
+      }, errors);
     } catch (const Error& e) {
       errors.push_back({file, e.what()});
     } catch (const std::bad_alloc&) {

@@ -46,6 +46,14 @@ struct FileError {
   std::string message;
 };
 
+/// Reads every curve of one opened reader, calling `on_curve(index, curve)`. A curve that
+/// fails to read is recorded in `errors` under `file` and reading goes on while the reader
+/// can continue; exceptions of `on_curve` propagate. Returns the number of curves seen
+/// (read or failed).
+std::size_t read_all_curves(io::CurveReader& reader, const std::string& file,
+                            const std::function<void(std::size_t, ForceCurve&)>& on_curve,
+                            std::vector<FileError>& errors);
+
 /// Reads every curve of every file, calling `on_curve(file, index, curve)`. A file that
 /// fails (or a curve that fails) is recorded in `errors` and the loop goes on.
 void for_each_curve(const InputOptions& in,

@@ -199,8 +199,8 @@ int run_setpoint(const SetpointCmd& o) {
 struct LoopCmd {
   std::vector<std::string> files;
   std::string nid, channel = "Friction force";
-  std::size_t line = 0;
-  std::string calibration;
+  std::size_t line = 0, lines = 1;
+  std::string calibration, calibration_u95;
   double edge = 0.1;
   bool json = false;
 };
@@ -209,12 +209,34 @@ nlohmann::json loop_json(const fr::LoopResult& r) {
   nlohmann::json j;
   j["half_width"] = r.half_width;
   j["half_width_sd"] = r.half_width_sd;
+  j["half_width_u95"] = r.half_width_u95;
+  j["half_width_se"] = r.half_width_se;
+  j["half_width_effective_points"] = r.half_width_effective_points;
   j["offset"] = r.offset;
   j["offset_sd"] = r.offset_sd;
+  j["offset_u95"] = r.offset_u95;
+  j["offset_se"] = r.offset_se;
+  j["offset_effective_points"] = r.offset_effective_points;
   j["unit"] = r.unit;
   j["points_used"] = r.points_used;
   j["friction_N"] = opt(r.friction_N);
+  j["friction_u95_N"] = opt(r.friction_u95_N);
   j["offset_N"] = opt(r.offset_N);
+  j["offset_u95_N"] = opt(r.offset_u95_N);
+  return j;
+}
+
+nlohmann::json lines_json(const fr::LinesSummary& s) {
+  nlohmann::json j;
+  j["lines"] = s.lines;
+  j["half_width"] = s.half_width;
+  j["half_width_sd"] = s.half_width_sd;
+  j["half_width_u95"] = s.half_width_u95;
+  j["offset"] = s.offset;
+  j["offset_u95"] = s.offset_u95;
+  j["unit"] = s.unit;
+  j["friction_N"] = opt(s.friction_N);
+  j["friction_u95_N"] = opt(s.friction_u95_N);
   return j;
 }
 
@@ -222,49 +244,104 @@ int run_loop(const LoopCmd& o) {
   fr::LoopOptions lo;
   lo.edge_fraction = o.edge;
   lo.calibration_N_per_V = quantity_opt(o.calibration, kForcePerVolt, "--calibration");
+  lo.calibration_u95_N_per_V = quantity_opt(o.calibration_u95, kForcePerVolt, "--calibration-u95").value_or(0.0);
+  if (lo.calibration_u95_N_per_V > 0.0 && !lo.calibration_N_per_V) {
+    throw InvalidArgument("--calibration-u95 needs --calibration");
+  }
   lo.validate();
+  if (o.lines < 1) throw InvalidArgument("--lines: expected at least 1");
   std::vector<FileError> errors;
   nlohmann::json results = nlohmann::json::array();
-  std::size_t ok = 0;
-  std::vector<std::string> inputs = o.files;
-  if (!o.nid.empty()) inputs.push_back(o.nid);
+  std::vector<fr::LoopResult> done;
+  // (file, NID line or none)
+  std::vector<std::pair<std::string, std::optional<std::size_t>>> inputs;
+  for (const auto& f : o.files) inputs.push_back({f, std::nullopt});
+  for (std::size_t i = 0; !o.nid.empty() && i < o.lines; ++i) inputs.push_back({o.nid, o.line + i});
   if (inputs.empty()) throw InvalidArgument("afm friction loop: give line-scan files or --nid FILE");
-  for (const auto& file : inputs) {
+  for (const auto& [file, nid_line] : inputs) {
+    const std::string name = nid_line ? fmt::format("{} (line {})", file, *nid_line) : file;
     try {
-      const bool nid = !o.nid.empty() && &file == &inputs.back();
-      const auto r = fr::analyze_loop(nid ? fr::read_nid_lateral_line(file, o.line, o.channel) : fr::read_line_scan(file), lo);
+      const auto r = fr::analyze_loop(nid_line ? fr::read_nid_lateral_line(file, *nid_line, o.channel)
+                                               : fr::read_line_scan(file), lo);
       if (o.json) {
         auto j = loop_json(r);
         j["file"] = file;
+        if (nid_line) j["line"] = *nid_line;
         results.push_back(j);
       } else {
-        fmt::print("{}\n  half loop width {:.6g} {} (sd along the line {:.3g}), offset {:.6g} {}, {} points\n",
-                   file, r.half_width, r.unit, r.half_width_sd, r.offset, r.unit, r.points_used);
-        if (r.friction_N) fmt::print("  friction {:.5g} nN, offset {:.5g} nN\n", *r.friction_N / units::nN,
-                                     *r.offset_N / units::nN);
+        fmt::print("{}\n  half loop width {:.6g} +- {:.2g} {} (95 %, {:.1f} effective of {} points; sd along the "
+                   "line {:.3g}), offset {:.6g} +- {:.2g} {}\n",
+                   name, r.half_width, r.half_width_u95, r.unit, r.half_width_effective_points, r.points_used,
+                   r.half_width_sd, r.offset, r.offset_u95, r.unit);
+        if (r.friction_N) fmt::print("  friction {:.5g} +- {:.2g} nN, offset {:.5g} +- {:.2g} nN\n",
+                                     *r.friction_N / units::nN, *r.friction_u95_N / units::nN,
+                                     *r.offset_N / units::nN, *r.offset_u95_N / units::nN);
         else fmt::print("  friction in N needs --calibration (N/V), e.g. from afm friction wedge\n");
       }
-      ++ok;
+      done.push_back(r);
     } catch (const Error& e) {
-      errors.push_back({file, e.what()});
+      errors.push_back({name, e.what()});
     }
   }
-  if (o.json) std::cout << (inputs.size() == 1 && ok == 1 ? results[0] : nlohmann::json{{"results", results}, {"errors", errors_json(errors)}}).dump(2) << "\n";
+  std::optional<fr::LinesSummary> summary;
+  if (done.size() >= 2) {
+    try {
+      summary = fr::summarize_lines(done);
+    } catch (const Error& e) {
+      errors.push_back({"mean over lines", e.what()});
+    }
+  }
+  if (o.json) {
+    if (inputs.size() == 1 && done.size() == 1) {
+      std::cout << results[0].dump(2) << "\n";
+    } else {
+      nlohmann::json j{{"results", results}, {"errors", errors_json(errors)}};
+      j["mean_over_lines"] = summary ? lines_json(*summary) : nlohmann::json(nullptr);
+      std::cout << j.dump(2) << "\n";
+    }
+  } else if (summary) {
+    fmt::print("mean over {} lines (t-based, lines as repeats)\n  half loop width {:.6g} +- {:.2g} {} (sd {:.3g}), "
+               "offset {:.6g} +- {:.2g} {}\n",
+               summary->lines, summary->half_width, summary->half_width_u95, summary->unit, summary->half_width_sd,
+               summary->offset, summary->offset_u95, summary->unit);
+    if (summary->friction_N)
+      fmt::print("  friction {:.5g} +- {:.2g} nN\n", *summary->friction_N / units::nN,
+                 *summary->friction_u95_N / units::nN);
+  }
   report_errors(errors);
-  return batch_exit_code(ok, errors);
+  return batch_exit_code(done.size(), errors);
 }
 
 struct WedgeCmd {
   std::string flat, slope, angle, load, adhesion = "0N";
+  std::string angle_u95, load_u95, adhesion_u95;
   double edge = 0.1;
   bool json = false;
 };
+
+nlohmann::json wedge_u_json(const fr::WedgeUncertainty& u) {
+  nlohmann::json j;
+  j["u95"] = u.u95;
+  j["standard_uncertainty"] = u.standard_uncertainty;
+  j["effective_dof"] = num(u.effective_dof);
+  j["coverage_factor"] = u.coverage_factor;
+  nlohmann::json b = nlohmann::json::array();
+  for (const auto& t : u.budget) {
+    b.push_back({{"input", t.input}, {"sensitivity", t.sensitivity},
+                 {"standard_uncertainty", t.standard_uncertainty}, {"share", t.share}});
+  }
+  j["budget"] = b;
+  return j;
+}
 
 int run_wedge(const WedgeCmd& o) {
   fr::WedgeInput in;
   in.facet_angle_rad = units::parse_quantity(o.angle, ud::angle, "--angle", "deg");
   in.load_N = units::parse_quantity(o.load, ud::force, "--load");
   in.adhesion_N = units::parse_quantity(o.adhesion, ud::force, "--adhesion");
+  in.facet_angle_u95_rad = quantity_opt(o.angle_u95, ud::angle, "--angle-u95", "deg").value_or(0.0);
+  in.load_u95_N = quantity_opt(o.load_u95, ud::force, "--load-u95").value_or(0.0);
+  in.adhesion_u95_N = quantity_opt(o.adhesion_u95, ud::force, "--adhesion-u95").value_or(0.0);
   fr::LoopOptions lo;
   lo.edge_fraction = o.edge;
   in.flat = fr::analyze_loop(fr::read_line_scan(o.flat), lo);
@@ -273,20 +350,32 @@ int run_wedge(const WedgeCmd& o) {
   if (o.json) {
     nlohmann::json j;
     j["mu"] = r.mu;
+    j["mu_u95"] = r.mu_u.u95;
     j["calibration_N_per_V"] = r.calibration_N_per_V;
+    j["calibration_u95_N_per_V"] = r.calibration_u.u95;
     j["mu_flat"] = r.mu_flat;
+    j["mu_flat_u95"] = r.mu_flat_u.u95;
     j["roots"] = r.roots;
     j["flat"] = loop_json(in.flat);
     j["slope"] = loop_json(in.slope);
+    j["uncertainty"] = {{"mu", wedge_u_json(r.mu_u)},
+                        {"calibration_N_per_V", wedge_u_json(r.calibration_u)},
+                        {"mu_flat", wedge_u_json(r.mu_flat_u)}};
     j["note"] = r.note;
     std::cout << j.dump(2) << "\n";
   } else {
     fmt::print("wedge calibration (Varenberg et al. 2003)\n");
-    fmt::print("  facet: W = {:.6g} V, Delta - Delta_flat = {:.6g} V; flat: W = {:.6g} V\n", in.slope.half_width,
-               in.slope.offset - in.flat.offset, in.flat.half_width);
-    fmt::print("  mu (facet) = {:.4f}   roots {:.4g}, {:.4g}\n", r.mu, r.roots[0], r.roots[1]);
-    fmt::print("  lateral calibration alpha = {:.5g} nN/V\n", r.calibration_N_per_V / units::nN);
-    fmt::print("  mu (flat) = {:.4f}\n", r.mu_flat);
+    fmt::print("  facet: W = {:.6g} +- {:.2g} V, Delta - Delta_flat = {:.6g} V; flat: W = {:.6g} +- {:.2g} V\n",
+               in.slope.half_width, in.slope.half_width_u95, in.slope.offset - in.flat.offset,
+               in.flat.half_width, in.flat.half_width_u95);
+    fmt::print("  mu (facet) = {:.4f} +- {:.2g}   roots {:.4g}, {:.4g}\n", r.mu, r.mu_u.u95, r.roots[0], r.roots[1]);
+    fmt::print("  lateral calibration alpha = {:.5g} +- {:.2g} nN/V (95 %, k = {:.3g})\n",
+               r.calibration_N_per_V / units::nN, r.calibration_u.u95 / units::nN, r.calibration_u.coverage_factor);
+    fmt::print("  mu (flat) = {:.4f} +- {:.2g}\n", r.mu_flat, r.mu_flat_u.u95);
+    fmt::print("  alpha budget:");
+    for (const auto& t : r.calibration_u.budget)
+      if (t.standard_uncertainty > 0.0) fmt::print(" {} {:.0f} %", t.input, 100.0 * t.share);
+    fmt::print("\n");
     if (!r.note.empty()) fmt::print("  note: {}\n", r.note);
   }
   return kOk;
@@ -618,7 +707,9 @@ void setup_friction(CLI::App& app) {
     sub->add_option("--nid", o->nid, "Nanosurf NID lateral-force image: use one line of its forward/backward frames");
     sub->add_option("--line", o->line, "Line of the NID image (0-based, default 0)");
     sub->add_option("--channel", o->channel, "NID channel name (default 'Friction force')");
+    sub->add_option("--lines", o->lines, "With --nid: this many lines from --line on, averaged (default 1)");
     sub->add_option("--calibration", o->calibration, "Lateral calibration factor with unit, e.g. 25nN/V");
+    sub->add_option("--calibration-u95", o->calibration_u95, "Its 95 % uncertainty, e.g. 1.2nN/V (default 0)");
     sub->add_option("--edge-fraction", o->edge, "Fraction of the line dropped at each end (default 0.1)");
     sub->add_flag("--json", o->json, "JSON output");
     set_action(sub, [o] { return run_loop(*o); });
@@ -631,6 +722,9 @@ void setup_friction(CLI::App& app) {
     sub->add_option("--angle", o->angle, "Facet angle, e.g. 54.74deg")->required();
     sub->add_option("--load", o->load, "Applied normal load, e.g. 50nN")->required();
     sub->add_option("--adhesion", o->adhesion, "Adhesion (pull-off) force, e.g. 8nN (default 0)");
+    sub->add_option("--angle-u95", o->angle_u95, "95 % uncertainty of the facet angle, e.g. 0.5deg (default 0)");
+    sub->add_option("--load-u95", o->load_u95, "95 % uncertainty of the load, e.g. 2nN (default 0)");
+    sub->add_option("--adhesion-u95", o->adhesion_u95, "95 % uncertainty of the adhesion, e.g. 1nN (default 0)");
     sub->add_option("--edge-fraction", o->edge, "Fraction of each line dropped at each end (default 0.1)");
     sub->add_flag("--json", o->json, "JSON output");
     set_action(sub, [o] { return run_wedge(*o); });

@@ -75,20 +75,9 @@ int run_inspect(const InspectOptions& o) {
       auto reader = io::open(file, ro);
       fj["format"] = reader->format();
       if (!o.json) fmt::print("{}\n  format: {}\n", file, reader->format());
-      std::size_t index = 0;
       bool first = true;
-      while (true) {
-        std::optional<ForceCurve> c;
-        try {
-          c = reader->next();
-        } catch (const Error& e) {
-          errors.push_back({file, e.what()});
-          if (!reader->can_continue()) break;
-          ++index;
-          continue;
-        }
-        if (!c) break;
-        const Metadata& m = c->meta;
+      const std::size_t seen = read_all_curves(*reader, file, [&](std::size_t index, ForceCurve& c) {
+        const Metadata& m = c.meta;
         if (first) {
           fj["instrument"] = m.instrument;
           fj["software"] = m.software;
@@ -98,20 +87,20 @@ int run_inspect(const InspectOptions& o) {
           }
           first = false;
         }
-        auto warns = c->warnings;
-        for (auto& w : missing_warnings(*c)) warns.push_back(w);
+        auto warns = c.warnings;
+        for (auto& w : missing_warnings(c)) warns.push_back(w);
         nlohmann::json cj = metadata_json(m);
         cj["index"] = index;
         cj["segments"] = nlohmann::json::array();
-        for (const auto& s : c->segments) cj["segments"].push_back(segment_json(s));
+        for (const auto& s : c.segments) cj["segments"].push_back(segment_json(s));
         cj["warnings"] = warns;
         if (!o.json && index < o.max_curves) {
           std::string grid;
           if (m.grid && m.grid->ix && m.grid->iy)
             grid = fmt::format(" at grid ({}, {})", *m.grid->ix, *m.grid->iy);
-          fmt::print("  curve {}{}: {} segment{}\n", index, grid, c->segments.size(),
-                     c->segments.size() == 1 ? "" : "s");
-          for (std::size_t i = 0; i < c->segments.size(); ++i) {
+          fmt::print("  curve {}{}: {} segment{}\n", index, grid, c.segments.size(),
+                     c.segments.size() == 1 ? "" : "s");
+          for (std::size_t i = 0; i < c.segments.size(); ++i) {
             const auto& sj = cj["segments"][i];
             std::string z = sj["z_min_m"].is_null()
                                 ? "-"
@@ -121,8 +110,8 @@ int run_inspect(const InspectOptions& o) {
                                   ? "-"
                                   : fmt::format("{:.6g} s", sj["duration_s"].get<double>());
             fmt::print("    segment {} {} ({}): {} points, z {}, duration {}, deflection in {}\n", i,
-                       to_string(c->segments[i].kind), c->segments[i].label, c->segments[i].size(),
-                       z, dur, to_string(c->segments[i].deflection_unit));
+                       to_string(c.segments[i].kind), c.segments[i].label, c.segments[i].size(),
+                       z, dur, to_string(c.segments[i].deflection_unit));
           }
           fmt::print("    calibration: spring constant {}, sensitivity {}, tip radius {}, speed {}\n",
                      human(m.spring_constant_N_per_m, 1.0, "N/m", 6),
@@ -131,14 +120,13 @@ int run_inspect(const InspectOptions& o) {
           for (const auto& w : warns) fmt::print("    warning: {}\n", w);
         }
         curves.push_back(std::move(cj));
-        ++index;
-      }
-      if (!o.json && index > o.max_curves)
-        fmt::print("  ... {} more curves (use --json for all)\n", index - o.max_curves);
-      if (!o.json) fmt::print("  curves: {}\n", index);
+      }, errors);
+      if (!o.json && seen > o.max_curves)
+        fmt::print("  ... {} more curves (use --json for all)\n", seen - o.max_curves);
+      if (!o.json) fmt::print("  curves: {}\n", seen);
       fj["curves"] = std::move(curves);
       files.push_back(std::move(fj));
-      if (index > 0) ++ok;
+      if (seen > 0) ++ok;
     } catch (const Error& e) {
       errors.push_back({file, e.what()});
     }

@@ -71,6 +71,56 @@ T jkr_pulloff_force(const T& radius_m, const T& work_of_adhesion_J_per_m2) {
   return T(kJkrCoefficient) * kPi * radius_m * work_of_adhesion_J_per_m2;
 }
 
+/// Work of adhesion from a pull-off force, W = F / (c pi R): thesis eq. 3.2 solved for W
+/// (c = 2 DMT, 1.5 JKR).
+template <class T>
+T work_of_adhesion_from_pulloff(const T& force_N, const T& radius_m, const T& coefficient) {
+  return force_N / (coefficient * kPi * radius_m);
+}
+
+/// The elastic constant K = (4/3) E* of the Hertz, DMT and JKR contact-radius laws
+/// (Johnson 1985, Contact Mechanics, eq. 4.22; JKR 1971 write it K).
+template <class T>
+T contact_modulus_K(const T& effective_modulus_Pa) {
+  return 4.0 / 3.0 * effective_modulus_Pa;
+}
+
+/// DMT contact radius under the applied load L (positive compressive): a^3 = (R / K)
+/// (L + 2 pi W R), the Hertz radius under L plus the DMT adhesion (Derjaguin, Muller &
+/// Toporov 1975, J. Colloid Interface Sci. 53, 314; Maugis 2000, Contact, Adhesion and
+/// Rupture of Elastic Solids). K = (4/3) E*.
+template <class T>
+T dmt_contact_radius(const T& radius_m, const T& effective_modulus_Pa,
+                     const T& work_of_adhesion_J_per_m2, const T& load_N) {
+  using std::cbrt;
+  return cbrt(radius_m / contact_modulus_K(effective_modulus_Pa) *
+              (load_N + dmt_pulloff_force(radius_m, work_of_adhesion_J_per_m2)));
+}
+
+/// JKR contact radius under the applied load L: a^3 = (R / K) [L + 3 pi W R +
+/// sqrt(6 pi W R L + (3 pi W R)^2)] (Johnson, Kendall & Roberts 1971, Proc. R. Soc. Lond.
+/// A 324, 301, eq. 13); 3 pi W R is twice the JKR pull-off force. K = (4/3) E*.
+template <class T>
+T jkr_contact_radius(const T& radius_m, const T& effective_modulus_Pa,
+                     const T& work_of_adhesion_J_per_m2, const T& load_N) {
+  using std::cbrt;
+  using std::sqrt;
+  const T c = 2.0 * jkr_pulloff_force(radius_m, work_of_adhesion_J_per_m2);
+  return cbrt(radius_m / contact_modulus_K(effective_modulus_Pa) *
+              (load_N + c + sqrt(2.0 * c * load_N + c * c)));
+}
+
+/// The Carpick-Ogletree-Salmeron transition form of the contact radius, a / a0 = [(alpha +
+/// sqrt(1 + L/Lc)) / (1 + alpha)]^(2/3), Lc > 0 the critical (pull-off) load, alpha from 0
+/// (DMT) to 1 (JKR) (Carpick, Ogletree & Salmeron 1999, J. Colloid Interface Sci. 211, 395,
+/// eq. 9). alpha = 1 reproduces JKR with Lc = (3/2) pi W R, alpha = 0 DMT with Lc = 2 pi W R.
+template <class T>
+T cos_contact_radius_ratio(const T& alpha, const T& load_over_Lc) {
+  using std::pow;
+  using std::sqrt;
+  return pow((alpha + sqrt(1.0 + load_over_Lc)) / (1.0 + alpha), 2.0 / 3.0);
+}
+
 /// Hamaker constant from a pull-off force, A12 = 12 D0^2 F / (c R): eq. 3.2 with
 /// W12 = A12/(12 pi D0^2) (eq. 3.3); with F = k delta this is thesis eq. 3.5.
 template <class T>

@@ -229,8 +229,26 @@ LineScan read_nid_lateral_line(const std::filesystem::path& path, std::size_t li
 struct LoopOptions {
   double edge_fraction = 0.1;  ///< fraction dropped at each end (turn-around, static friction)
   std::optional<double> calibration_N_per_V;  ///< lateral calibration factor alpha
-  void validate() const;  ///< 0 <= edge_fraction < 0.5, calibration > 0
+  /// Expanded (95 %) uncertainty of alpha, e.g. the wedge result's calibration_u95; 0 means
+  /// exactly known.
+  double calibration_u95_N_per_V = 0.0;
+  void validate() const;  ///< 0 <= edge_fraction < 0.5, calibration > 0, its u95 >= 0
 };
+
+/// The mean of a series of correlated points (one scan line) with its standard error from
+/// the effective number of independent points n_eff = n / (1 + 2 sum_k rho_k), rho_k the
+/// sample autocorrelation at lag k summed over the initial positive sequence (Geyer 1992,
+/// Stat. Sci. 7, 473; Zieba 2010, Metrol. Meas. Syst. 17, 3). n_eff is capped at n.
+struct CorrelatedMean {
+  double mean = 0.0;
+  double sd = 0.0;               ///< sample standard deviation of the points
+  double effective_points = 0.0; ///< n_eff, 1 <= n_eff <= n
+  double standard_error = 0.0;   ///< sd / sqrt(n_eff)
+  double dof = 0.0;              ///< n_eff - 1
+  double u95 = 0.0;              ///< t_{0.975, dof} * standard_error
+};
+/// Needs at least 2 values (InvalidArgument otherwise).
+CorrelatedMean correlated_mean(const std::vector<double>& values);
 
 struct LoopResult {
   double half_width = 0.0;     ///< mean of (trace - retrace)/2, signal unit
@@ -240,17 +258,61 @@ struct LoopResult {
   std::size_t points_used = 0;
   std::string unit;
   std::optional<double> friction_N, offset_N;  ///< times the calibration (or in N already)
+  /// Standard errors and 95 % half-widths of half_width and offset over the points of the
+  /// line, autocorrelation considered (see CorrelatedMean), and their degrees of freedom.
+  double half_width_se = 0.0, half_width_u95 = 0.0, half_width_dof = 0.0;
+  double offset_se = 0.0, offset_u95 = 0.0, offset_dof = 0.0;
+  double half_width_effective_points = 0.0, offset_effective_points = 0.0;
+  /// Sample correlation of the pointwise (T - R)/2 and (T + R)/2: the correlation of the
+  /// two means (same points), used by the wedge propagation.
+  double half_width_offset_correlation = 0.0;
+  /// 95 % half-widths of friction_N / offset_N: the line's u95 combined with the
+  /// calibration's (GUM first order, Welch-Satterthwaite dof); absent with friction_N.
+  std::optional<double> friction_u95_N, offset_u95_N;
 };
 LoopResult analyze_loop(const LineScan& scan, const LoopOptions& o = {});
+
+/// Friction averaged over several scan lines: the mean of the lines' half widths (and of
+/// friction_N when every line has it) +- t_{0.975, m-1} s / sqrt(m), m the number of lines
+/// (the lines are taken as independent repeats; the point-to-point autocorrelation inside a
+/// line then does not matter).
+struct LinesSummary {
+  std::size_t lines = 0;
+  double half_width = 0.0, half_width_sd = 0.0, half_width_u95 = 0.0;
+  double offset = 0.0, offset_sd = 0.0, offset_u95 = 0.0;
+  std::optional<double> friction_N, friction_u95_N;
+  std::string unit;
+};
+/// Needs at least 2 lines of the same unit (InvalidArgument otherwise).
+LinesSummary summarize_lines(const std::vector<LoopResult>& lines);
 
 /// Wedge calibration (Ogletree, Carpick & Salmeron 1996, Rev. Sci. Instrum. 67, 3298;
 /// Varenberg, Etsion & Halperin 2003, Rev. Sci. Instrum. 74, 3362): loops on a flat and
 /// on a facet of known slope theta at the same applied load L, with adhesion A.
 struct WedgeInput {
-  LoopResult flat, slope;      ///< in volts
+  LoopResult flat, slope;      ///< in volts (their *_se, *_dof and correlation are used)
   double facet_angle_rad = 0.0;
   double load_N = 0.0;
   double adhesion_N = 0.0;
+  /// Expanded (95 %, normal) uncertainties of theta, L and A; 0 means exactly known.
+  double facet_angle_u95_rad = 0.0;
+  double load_u95_N = 0.0;
+  double adhesion_u95_N = 0.0;
+};
+/// One input's part of a wedge result's combined uncertainty.
+struct WedgeBudgetTerm {
+  std::string input;          ///< "W_slope", "Delta_slope", "Delta_flat", "W_flat", "theta", "L", "A"
+  double sensitivity = 0.0;   ///< d result / d input (SI)
+  double standard_uncertainty = 0.0;  ///< of the input
+  double share = 0.0;         ///< fraction of u_c^2 (with correlations, may be negative)
+};
+/// A wedge result with its first-order (GUM) uncertainty.
+struct WedgeUncertainty {
+  double standard_uncertainty = 0.0;
+  double effective_dof = 0.0;  ///< Welch-Satterthwaite (infinite: stated 95 % inputs only)
+  double coverage_factor = 0.0;
+  double u95 = 0.0;            ///< coverage_factor * standard_uncertainty
+  std::vector<WedgeBudgetTerm> budget;
 };
 struct WedgeResult {
   double mu = 0.0;                  ///< on the facet
@@ -258,6 +320,10 @@ struct WedgeResult {
   double mu_flat = 0.0;             ///< alpha W_flat / (L + A)
   std::vector<double> roots;        ///< both roots of Varenberg's quadratic
   std::string note;
+  /// Uncertainties of mu, alpha and mu_flat: the loops' standard errors (W and Delta on
+  /// both facets, with the W-Delta correlation of each line) and the stated u95 of theta,
+  /// L and A, propagated to first order with exact derivatives (JCGM 100 eq. 13).
+  WedgeUncertainty mu_u, calibration_u, mu_flat_u;
 };
 WedgeResult wedge_calibration(const WedgeInput& in);
 

@@ -10,6 +10,7 @@
 #include <ceres/ceres.h>
 #include <fmt/format.h>
 
+#include "afm/contact.hpp"
 #include "afm/error.hpp"
 #include "afm/friction.hpp"
 #include "afm/units.hpp"
@@ -235,11 +236,14 @@ LoadFit fit_cos_family(const std::vector<LoadPoint>& d, LoadModel model, const L
   if (o.tip_radius_m && o.reduced_modulus_Pa && !free_alpha) {
     using J2 = ceres::Jet<double, 2>;
     const J2 f0(par[0] * fs, 0), Lc(par[1] * ls, 1);
-    const J2 R(*o.tip_radius_m), K(4.0 / 3.0 * *o.reduced_modulus_Pa);
-    const J2 a0 = model == LoadModel::dmt
-                      ? detail::dmt_contact_radius(R, K, Lc / (2.0 * detail::kPi * R), J2(0.0))
-                      : detail::jkr_contact_radius(R, K, Lc / (1.5 * detail::kPi * R), J2(0.0));
-    const J2 tau = f0 / (detail::kPi * a0 * a0);
+    const J2 R(*o.tip_radius_m), Es(*o.reduced_modulus_Pa);
+    const J2 a0 =
+        model == LoadModel::dmt
+            ? contact::dmt_contact_radius(
+                  R, Es, contact::work_of_adhesion_from_pulloff(Lc, R, J2(contact::kDmtCoefficient)), J2(0.0))
+            : contact::jkr_contact_radius(
+                  R, Es, contact::work_of_adhesion_from_pulloff(Lc, R, J2(contact::kJkrCoefficient)), J2(0.0));
+    const J2 tau = f0 / (contact::kPi * a0 * a0);
     // cov is in scaled parameters (value / scale): d tau / d scaled = d tau / d value * scale.
     const double gs0 = tau.v[0] * fs, gs1 = tau.v[1] * ls;
     const double var_s = gs0 * gs0 * cov(0, 0) + gs1 * gs1 * cov(1, 1) + 2.0 * gs0 * gs1 * cov(0, 1);

@@ -110,18 +110,7 @@ std::vector<std::pair<std::string, std::string>> split_meta_pairs(std::string_vi
     if (colon == std::string_view::npos) return out;
     const std::string key(trim(body.substr(0, colon)));
     std::string_view rest = trim(body.substr(colon + 1));
-    std::size_t cut = std::string_view::npos;
-    for (std::size_t i = rest.find("   "); i != std::string_view::npos;
-         i = rest.find("   ", i + 1)) {
-      std::size_t j = i;
-      while (j < rest.size() && rest[j] == ' ') ++j;
-      const auto c2 = rest.find(':', j);
-      const auto sp = rest.find(' ', j);
-      if (c2 != std::string_view::npos && (sp == std::string_view::npos || c2 < sp)) {
-        cut = i;
-        break;
-      }
-    }
+    const std::size_t cut = io::detail::next_meta_pair_start(rest);
     out.emplace_back(key, std::string(trim(rest.substr(0, cut))));
     if (cut == std::string_view::npos) return out;
     body = trim(rest.substr(cut));

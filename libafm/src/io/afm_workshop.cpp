@@ -32,20 +32,6 @@ namespace {
 constexpr std::string_view kTitle = "Force-Distance Curve";
 constexpr const char* kReader = "AFM Workshop reader";
 
-FileLocation at(const std::string& entry, std::optional<std::size_t> line,
-                std::optional<std::size_t> column = std::nullopt) {
-  FileLocation w;
-  if (!entry.empty()) w.entry = "entry " + entry;
-  w.line = line;
-  w.column = column;
-  return w;
-}
-
-std::string_view skip_bom(std::string_view v) {
-  if (starts_with(v, "\xEF\xBB\xBF")) v.remove_prefix(3);
-  return v;
-}
-
 std::string lower(std::string_view s) {
   std::string out(s);
   for (char& c : out) c = static_cast<char>(std::tolower(static_cast<unsigned char>(c)));
@@ -148,7 +134,7 @@ double header_number(std::string_view value, const std::string& key, const std::
                      const std::string& entry, std::size_t line) {
   double v = 0.0;
   if (!parse_double(value, v) || !std::isfinite(v)) {
-    FileLocation w = at(entry, line);
+    FileLocation w = entry_location(entry, line);
     w.entry += (w.entry.empty() ? "" : ", ") + std::string("header key '") + key + "'";
     throw ParseError(file, w,
                      std::string(kReader) + ": expected a number, found '" +
@@ -171,10 +157,10 @@ double key_unit_factor(const std::string& unit, const units::Dimension& expected
   try {
     u = units::parse_unit(unit);
   } catch (const InvalidArgument& e) {
-    throw ParseError(file, at(entry, line), std::string(kReader) + ": header key '" + key + "': " + e.what());
+    throw ParseError(file, entry_location(entry, line), std::string(kReader) + ": header key '" + key + "': " + e.what());
   }
   if (!(u.dimension == expected)) {
-    throw ParseError(file, at(entry, line),
+    throw ParseError(file, entry_location(entry, line),
                      std::string(kReader) + ": header key '" + key + "': unit '" + unit + "' is a " +
                          u.dimension.name() + " unit; expected " + expected.name());
   }
@@ -209,7 +195,7 @@ void apply_header(Parsed& p, const std::string& raw_key, std::string_view value,
   } else if (lname == "point") {
     const double d = num();
     if (d < 0 || d > 1e9 || d != std::floor(d))
-      throw ParseError(file, at(entry, line),
+      throw ParseError(file, entry_location(entry, line),
                        std::string(kReader) + ": 'Point' must be a whole number, found '" + v + "'");
     p.point = static_cast<int>(d);
   } else if ((lname == "x" || lname == "y") && !unit.empty()) {
@@ -229,7 +215,7 @@ void apply_header(Parsed& p, const std::string& raw_key, std::string_view value,
     } else if (g > 0.0) {
       m.deflection_sensitivity_m_per_V = 1.0 / (g * f);
     } else {
-      throw ParseError(file, at(entry, line),
+      throw ParseError(file, entry_location(entry, line),
                        std::string(kReader) + ": Light Lever Gain must be positive, found '" + v + "'");
     }
   } else if (lname == "force constant" && !unit.empty()) {
@@ -242,7 +228,7 @@ void apply_header(Parsed& p, const std::string& raw_key, std::string_view value,
     } else if (k > 0.0) {
       m.spring_constant_N_per_m = k * f;
     } else {
-      throw ParseError(file, at(entry, line),
+      throw ParseError(file, entry_location(entry, line),
                        std::string(kReader) + ": Force Constant must be positive, found '" + v + "'");
     }
   } else if (lname == "z rate" && !unit.empty()) {
@@ -268,14 +254,14 @@ TableColumn parse_column(std::string_view cell, const std::string& file, const s
     c.extend = false;
     rest = cell.substr(8);
   } else {
-    throw ParseError(file, at(entry, line, col),
+    throw ParseError(file, entry_location(entry, line, col),
                      std::string(kReader) + ": column '" + c.name +
                          "': expected 'Extend <quantity>(<unit>)' or 'Retract <quantity>(<unit>)'");
   }
   const auto open = rest.find('(');
   const auto close = rest.rfind(')');
   if (open == std::string_view::npos || close == std::string_view::npos || close < open) {
-    throw ParseError(file, at(entry, line, col),
+    throw ParseError(file, entry_location(entry, line, col),
                      std::string(kReader) + ": column '" + c.name + "': expected a unit in parentheses");
   }
   const std::string q = lower(trim(rest.substr(0, open)));
@@ -291,7 +277,7 @@ TableColumn parse_column(std::string_view cell, const std::string& file, const s
     c.quantity = Quantity::force;
     expected = units::dim::force;
   } else {
-    throw ParseError(file, at(entry, line, col),
+    throw ParseError(file, entry_location(entry, line, col),
                      std::string(kReader) + ": column '" + c.name +
                          "': unknown quantity (expected Z-Sense, T-B or Force)");
   }
@@ -299,10 +285,10 @@ TableColumn parse_column(std::string_view cell, const std::string& file, const s
   try {
     u = units::parse_unit(unit);
   } catch (const InvalidArgument& e) {
-    throw ParseError(file, at(entry, line, col), std::string(kReader) + ": column '" + c.name + "': " + e.what());
+    throw ParseError(file, entry_location(entry, line, col), std::string(kReader) + ": column '" + c.name + "': " + e.what());
   }
   if (!(u.dimension == expected)) {
-    throw ParseError(file, at(entry, line, col),
+    throw ParseError(file, entry_location(entry, line, col),
                      std::string(kReader) + ": column '" + c.name + "': unit '" + unit + "' is a " +
                          u.dimension.name() + " unit; expected " + expected.name());
   }
@@ -320,10 +306,10 @@ Parsed parse_csv_impl(std::string_view text, const std::string& file, const std:
   m.source_file = entry.empty() ? file : file + ":" + entry;
   m.instrument = "AFM Workshop";
   require_text(text, file, kReader);
-  LineCursor cur(skip_bom(text));
+  LineCursor cur(without_bom(text));
   std::string_view line;
   if (!cur.next(line) || trim(line) != kTitle) {
-    throw ParseError(file, at(entry, 1),
+    throw ParseError(file, entry_location(entry, 1),
                      std::string(kReader) + ": expected the title line 'Force-Distance Curve', found '" +
                          std::string(trim(line)).substr(0, 60) + "'");
   }
@@ -343,7 +329,7 @@ Parsed parse_csv_impl(std::string_view text, const std::string& file, const std:
         vstart = sep + 1;
       }
       if (sep == std::string_view::npos) {
-        throw ParseError(file, at(entry, cur.line_number()),
+        throw ParseError(file, entry_location(entry, cur.line_number()),
                          std::string(kReader) + ": expected 'key:<TAB>value' or the table header "
                                                 "'Extend Z-Sense(nm),...', found '" +
                              std::string(t).substr(0, 60) + "'");
@@ -360,7 +346,7 @@ Parsed parse_csv_impl(std::string_view text, const std::string& file, const std:
     break;
   }
   if (header_line == 0) {
-    throw ParseError(file, at(entry, cur.line_number()),
+    throw ParseError(file, entry_location(entry, cur.line_number()),
                      std::string(kReader) + ": file ends before the table header "
                                             "(expected 'Extend Z-Sense(nm),Extend T-B(V),...')");
   }
@@ -369,7 +355,7 @@ Parsed parse_csv_impl(std::string_view text, const std::string& file, const std:
   for (std::size_t i = 0; i < cols.size(); ++i) {
     int& slot = ci[cols[i].extend ? 0 : 1][cols[i].quantity == Quantity::z ? 0 : 1];
     if (slot >= 0) {
-      throw ParseError(file, at(entry, header_line, i + 1),
+      throw ParseError(file, entry_location(entry, header_line, i + 1),
                        std::string(kReader) + ": column '" + cols[i].name + "' gives the same quantity as '" +
                            cols[static_cast<std::size_t>(slot)].name + "'");
     }
@@ -380,7 +366,7 @@ Parsed parse_csv_impl(std::string_view text, const std::string& file, const std:
   for (int s = 0; s < 2; ++s)
     for (int q = 0; q < 2; ++q)
       if (ci[s][q] < 0)
-        throw ParseError(file, at(entry, header_line),
+        throw ParseError(file, entry_location(entry, header_line),
                          std::string(kReader) + ": the table header has no '" + names[s][q] + "' column");
   Segment seg[2];
   for (int s = 0; s < 2; ++s) {
@@ -403,10 +389,8 @@ Parsed parse_csv_impl(std::string_view text, const std::string& file, const std:
     split_cells(t, ',', cells);
     const std::size_t lineno = cur.line_number();
     if (cells.size() != ncols) {
-      throw ParseError(file, at(entry, lineno),
-                       fmt::format("{}: expected {} comma-separated cells, found {}{}", kReader, ncols,
-                                   cells.size(),
-                                   cells.size() < ncols && cur.at_end() ? " (truncated last row?)" : ""));
+      throw cell_count_error(file, entry_location(entry, lineno), kReader, ncols, "comma-separated cells",
+                             cells.size(), cur.at_end());
     }
     for (int s = 0; s < 2; ++s) {
       for (int q = 0; q < 2; ++q) {
@@ -418,7 +402,7 @@ Parsed parse_csv_impl(std::string_view text, const std::string& file, const std:
     ++rows;
   }
   if (rows == 0) {
-    throw ParseError(file, at(entry, header_line), std::string(kReader) + ": no data rows after the table header");
+    throw ParseError(file, entry_location(entry, header_line), std::string(kReader) + ": no data rows after the table header");
   }
   for (auto& s : seg) {
     s.height_measured_m = s.z_m;  // Z-Sense is the closed-loop sensor: it is both
@@ -446,10 +430,7 @@ Parsed parse_csv(std::string_view text, const std::string& file, const std::stri
   }
 }
 
-bool is_csv_entry(const std::string& name) {
-  if (name.empty() || name.back() == '/' || starts_with(name, "__MACOSX/")) return false;
-  return lower(name).ends_with(".csv");
-}
+bool is_csv_entry(const std::string& name) { return is_zip_file_entry(name, ".csv"); }
 
 /// The map: one CSV per point. A first pass reads every header for the grid; curves are
 /// then parsed one at a time.
@@ -546,20 +527,10 @@ class MapReader : public CurveReader {
 };
 
 bool looks_like_workshop_csv(std::string_view v) {
-  v = skip_bom(v);
+  v = without_bom(v);
   if (!starts_with(v, kTitle)) return false;
   const auto head = v.substr(0, std::min<std::size_t>(v.size(), 8192));
   return head.find("Z-Sense") != std::string_view::npos || head.find(":\t") != std::string_view::npos;
-}
-
-/// The name of the first entry in the zip's first local file header (readable even when
-/// the archive is truncated and libzip cannot open it), or empty.
-std::string first_local_name(std::string_view b) {
-  if (b.size() < 30 || b[0] != 'P' || b[1] != 'K' || b[2] != 3 || b[3] != 4) return {};
-  const auto len = static_cast<std::size_t>(static_cast<unsigned char>(b[26])) |
-                   (static_cast<std::size_t>(static_cast<unsigned char>(b[27])) << 8);
-  if (len == 0 || 30 + len > b.size()) return {};
-  return std::string(b.substr(30, len));
 }
 
 }  // namespace
@@ -578,20 +549,7 @@ std::unique_ptr<CurveReader> open_afm_workshop(std::shared_ptr<const FileData> f
 
 int probe_afm_workshop_map(const FileData& fd) {
   if (fd.is_directory || !ZipArchive::looks_like_zip(fd.view())) return 0;
-  try {
-    ZipArchive zip(fd.view(), fd.display);
-    for (const auto& name : zip.names()) {
-      if (!is_csv_entry(name)) continue;
-      const auto size = zip.size(name);
-      if (!size || *size > (64u << 20)) return 0;
-      return looks_like_workshop_csv(zip.read(name)) ? 95 : 0;
-    }
-  } catch (const Error&) {
-    // Unreadable (e.g. truncated): claim it weakly when its first entry is a CSV, so that
-    // opening it reports the zip error instead of "format not recognised".
-    return is_csv_entry(first_local_name(fd.view())) ? 20 : 0;
-  }
-  return 0;
+  return probe_zip_by_first_entry(fd.view(), fd.display, ".csv", 64u << 20, looks_like_workshop_csv, 95, 20);
 }
 
 std::unique_ptr<CurveReader> open_afm_workshop_map(std::shared_ptr<const FileData> fd,

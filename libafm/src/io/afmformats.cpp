@@ -311,9 +311,7 @@ ForceCurve parse_tab(const FileData& fd) {
     if (k && k->col != Col::tip_position) data.of(k->col).reserve(guess);
   auto add_row = [&](const std::vector<std::string_view>& row, std::size_t lineno, bool at_end) {
     if (row.size() != ncols) {
-      throw ParseError(file, line_at(lineno),
-                       fmt::format("{}: expected {} tab-separated cells, found {}{}", kTab, ncols, row.size(),
-                                   row.size() < ncols && at_end ? " (truncated last row?)" : ""));
+      throw cell_count_error(file, line_at(lineno), kTab, ncols, "tab-separated cells", row.size(), at_end);
     }
     for (std::size_t i = 0; i < ncols; ++i) {
       if (cols[i] == nullptr || cols[i]->col == Col::tip_position) continue;

@@ -87,15 +87,6 @@ std::string unit_of(std::string_view key) {
   return std::string(trim(out));
 }
 
-FileLocation at(const std::string& entry, std::optional<std::size_t> line,
-                std::optional<std::size_t> column = std::nullopt) {
-  FileLocation w;
-  if (!entry.empty()) w.entry = "entry " + entry;
-  w.line = line;
-  w.column = column;
-  return w;
-}
-
 struct HeaderContext {
   const std::string& file;
   const std::string& entry;
@@ -107,7 +98,7 @@ double quantity(const std::string& key, std::string_view value, const units::Dim
   const std::string unit = unit_of(key);
   double v = 0.0;
   if (!parse_double(value, v) || !std::isfinite(v)) {
-    throw ParseError(h.file, at(h.entry, h.line),
+    throw ParseError(h.file, entry_location(h.entry, h.line),
                      fmt::format("{}: header key '{}': expected a number, found '{}'", kReader,
                                  latin1_to_utf8(key), latin1_to_utf8(trim(value)).substr(0, 40)));
   }
@@ -115,11 +106,11 @@ double quantity(const std::string& key, std::string_view value, const units::Dim
   try {
     u = units::parse_unit(unit);
   } catch (const InvalidArgument& e) {
-    throw ParseError(h.file, at(h.entry, h.line),
+    throw ParseError(h.file, entry_location(h.entry, h.line),
                      fmt::format("{}: header key '{}': {}", kReader, latin1_to_utf8(key), e.what()));
   }
   if (!(u.dimension == dim)) {
-    throw ParseError(h.file, at(h.entry, h.line),
+    throw ParseError(h.file, entry_location(h.entry, h.line),
                      fmt::format("{}: header key '{}': unit '{}' is not a {} unit", kReader,
                                  latin1_to_utf8(key), unit, dim.name()));
   }
@@ -137,7 +128,7 @@ void apply_pair(ForceCurve& c, std::string_view raw_key, std::string_view raw_va
   const std::string nk = normal_key(key);
   auto positive = [&](double v) {
     if (!(v > 0.0)) {
-      throw ParseError(h.file, at(h.entry, h.line),
+      throw ParseError(h.file, entry_location(h.entry, h.line),
                        fmt::format("{}: header key '{}' must be positive, found '{}'", kReader,
                                    latin1_to_utf8(key), latin1_to_utf8(value)));
     }
@@ -223,11 +214,11 @@ ForceCurve parse_chiaro(std::string_view text, const std::string& file, const st
     parse_header_line(c, t, in_fit, HeaderContext{file, entry, cur.line_number()});
   }
   if (!device) {
-    throw ParseError(file, at(entry, std::nullopt),
+    throw ParseError(file, entry_location(entry, std::nullopt),
                      std::string(kReader) + ": no 'Device:<TAB>Chiaro' line in the header");
   }
   if (header_line == 0) {
-    throw ParseError(file, at(entry, cur.line_number()),
+    throw ParseError(file, entry_location(entry, cur.line_number()),
                      std::string(kReader) + ": file ends before the table header 'Time (s)<TAB>Load (uN)...'");
   }
   std::vector<std::string_view> cells;
@@ -247,11 +238,11 @@ ForceCurve parse_chiaro(std::string_view text, const std::string& file, const st
       try {
         u = units::parse_unit(unit);
       } catch (const InvalidArgument& e) {
-        throw ParseError(file, at(entry, header_line, i + 1),
+        throw ParseError(file, entry_location(entry, header_line, i + 1),
                          fmt::format("{}: column '{}': {}", kReader, latin1_to_utf8(cells[i]), e.what()));
       }
       if (!(u.dimension == dim)) {
-        throw ParseError(file, at(entry, header_line, i + 1),
+        throw ParseError(file, entry_location(entry, header_line, i + 1),
                          fmt::format("{}: column '{}': unit '{}' is not a {} unit", kReader,
                                      latin1_to_utf8(cells[i]), unit, dim.name()));
       }
@@ -259,7 +250,7 @@ ForceCurve parse_chiaro(std::string_view text, const std::string& file, const st
       col.factor = u.factor;
       return;
     }
-    throw ParseError(file, at(entry, header_line),
+    throw ParseError(file, entry_location(entry, header_line),
                      fmt::format("{}: the table header has no '{}' column", kReader, prefix));
   };
   find("time (", time, units::dim::time);
@@ -279,10 +270,8 @@ ForceCurve parse_chiaro(std::string_view text, const std::string& file, const st
     split_cells(t, '\t', cells);
     const std::size_t lineno = cur.line_number();
     if (cells.size() != ncols) {
-      throw ParseError(file, at(entry, lineno),
-                       fmt::format("{}: expected {} tab-separated cells, found {}{}", kReader, ncols,
-                                   cells.size(),
-                                   cells.size() < ncols && cur.at_end() ? " (truncated last row?)" : ""));
+      throw cell_count_error(file, entry_location(entry, lineno), kReader, ncols, "tab-separated cells",
+                             cells.size(), cur.at_end());
     }
     for (int q = 0; q < 3; ++q) {
       const auto i = static_cast<std::size_t>(wanted[q]->index);
@@ -299,7 +288,7 @@ ForceCurve parse_chiaro(std::string_view text, const std::string& file, const st
     }
   }
   if (f_N.size() < 2) {
-    throw ParseError(file, at(entry, cur.line_number()),
+    throw ParseError(file, entry_location(entry, cur.line_number()),
                      fmt::format("{}: {} data row{}; a curve needs at least 2", kReader, f_N.size(),
                                  f_N.size() == 1 ? "" : "s"));
   }
@@ -325,25 +314,10 @@ ForceCurve parse_chiaro(std::string_view text, const std::string& file, const st
   return c;
 }
 
-bool is_txt_entry(const std::string& name) {
-  if (name.empty() || name.back() == '/' || starts_with(name, "__MACOSX/")) return false;
-  std::string l = name;
-  for (char& ch : l) ch = static_cast<char>(std::tolower(static_cast<unsigned char>(ch)));
-  return l.ends_with(".txt");
-}
+bool is_txt_entry(const std::string& name) { return is_zip_file_entry(name, ".txt"); }
 
 bool looks_like_chiaro(std::string_view v) {
   return v.substr(0, std::min<std::size_t>(v.size(), 8192)).find(kDevice) != std::string_view::npos;
-}
-
-/// The name of the first entry in the zip's first local file header (readable even when
-/// the archive is truncated and libzip cannot open it), or empty.
-std::string first_local_name(std::string_view b) {
-  if (b.size() < 30 || b[0] != 'P' || b[1] != 'K' || b[2] != 3 || b[3] != 4) return {};
-  const auto len = static_cast<std::size_t>(static_cast<unsigned char>(b[26])) |
-                   (static_cast<std::size_t>(static_cast<unsigned char>(b[27])) << 8);
-  if (len == 0 || 30 + len > b.size()) return {};
-  return std::string(b.substr(30, len));
 }
 
 }  // namespace
@@ -351,20 +325,7 @@ std::string first_local_name(std::string_view b) {
 int probe_chiaro(const FileData& fd) {
   if (fd.is_directory) return 0;
   if (!ZipArchive::looks_like_zip(fd.view())) return looks_like_chiaro(fd.view()) ? 100 : 0;
-  try {
-    ZipArchive zip(fd.view(), fd.display);
-    for (const auto& name : zip.names()) {
-      if (!is_txt_entry(name)) continue;
-      const auto size = zip.size(name);
-      if (!size || *size > (256u << 20)) return 0;
-      return looks_like_chiaro(zip.read(name)) ? 95 : 0;
-    }
-  } catch (const Error&) {
-    // Unreadable (e.g. truncated): claim it weakly when its first entry is a .txt, so that
-    // opening it reports the zip error instead of "format not recognised".
-    return is_txt_entry(first_local_name(fd.view())) ? 20 : 0;
-  }
-  return 0;
+  return probe_zip_by_first_entry(fd.view(), fd.display, ".txt", 256u << 20, looks_like_chiaro, 95, 20);
 }
 
 std::unique_ptr<CurveReader> open_chiaro(std::shared_ptr<const FileData> fd, const ReadOptions& opts) {

@@ -365,11 +365,7 @@ ForceCurve parse(const FileData& fd, const std::string& columns) {
   }
   auto take_row = [&](std::size_t lineno) {
     if (cells.size() != ncells) {
-      FileLocation where;
-      where.line = lineno;
-      throw ParseError(file, where,
-                       fmt::format("{}: expected {} cells, found {}{}", kReader, ncells, cells.size(),
-                                   cells.size() < ncells && cur.at_end() ? " (truncated last row?)" : ""));
+      throw cell_count_error(file, entry_location({}, lineno), kReader, ncells, "cells", cells.size(), cur.at_end());
     }
     for (std::size_t k = 0; k < specs.size(); ++k) {
       const Spec& s = specs[k];

@@ -350,11 +350,7 @@ ForceCurve parse(const FileData& fd) {
     cut_cells(line, delim, cells);
     while (cells.size() > ncols && cells.back().empty()) cells.pop_back();
     if (cells.size() != ncols) {
-      FileLocation where;
-      where.line = lineno;
-      throw ParseError(file, where,
-                       fmt::format("{}: expected {} cells, found {}{}", kReader, ncols, cells.size(),
-                                   cells.size() < ncols && cur.at_end() ? " (truncated last row?)" : ""));
+      throw cell_count_error(file, entry_location({}, lineno), kReader, ncols, "cells", cells.size(), cur.at_end());
     }
     for (std::size_t i = 0; i < ncols; ++i) {
       present[i] = !cells[i].empty();
@@ -442,7 +438,7 @@ ForceCurve parse(const FileData& fd) {
 int probe_nanoscope_text(const FileData& fd) {
   if (fd.is_directory) return 0;
   std::string_view v = fd.view();
-  if (starts_with(v, "\xEF\xBB\xBF")) v.remove_prefix(3);
+  v = without_bom(v);
   const auto nl = v.find_first_of("\r\n");
   const std::string_view first = v.substr(0, nl);
   if (!is_header_start(first)) return 0;

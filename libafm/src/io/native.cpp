@@ -183,17 +183,7 @@ void parse_meta_line(std::string_view body, Metadata& m, const std::string& file
     const std::string key(trim(body.substr(0, colon)));
     std::string_view rest = trim(body.substr(colon + 1));
     // Another "   key:" after three or more blanks starts a new pair.
-    std::size_t cut = std::string_view::npos;
-    for (std::size_t i = rest.find("   "); i != std::string_view::npos; i = rest.find("   ", i + 1)) {
-      std::size_t j = i;
-      while (j < rest.size() && rest[j] == ' ') ++j;
-      const auto c2 = rest.find(':', j);
-      const auto sp = rest.find(' ', j);
-      if (c2 != std::string_view::npos && (sp == std::string_view::npos || c2 < sp)) {
-        cut = i;
-        break;
-      }
-    }
+    const std::size_t cut = next_meta_pair_start(rest);
     const std::string value(trim(rest.substr(0, cut)));
     if (!key.empty()) apply_key(m, key, value, file, line);
     if (cut == std::string_view::npos) return;
@@ -367,12 +357,7 @@ ForceCurve parse_native(const FileData& fd) {
       if (t.empty() || t.front() == '#') continue;
       split_cells(t, delim, cells);
       if (cells.size() != ncols) {
-        FileLocation where;
-        where.line = lineno;
-        throw ParseError(file, where,
-                         "expected " + std::to_string(ncols) + " cells, found " +
-                             std::to_string(cells.size()) +
-                             (cells.size() < ncols && cur.at_end() ? " (truncated last row?)" : ""));
+        throw cell_count_error(file, entry_location({}, lineno), {}, ncols, "cells", cells.size(), cur.at_end());
       }
       for (std::size_t i = 0; i < ncols; ++i) {
         if (i == seg_col) continue;
@@ -404,9 +389,7 @@ std::string fmt_num(double v) { return fmt::format("{}", v); }
 int probe_native(const FileData& fd) {
   if (fd.is_directory) return 0;
   std::string_view v = fd.view();
-  // BOM
-  if (starts_with(v, "\xEF\xBB\xBF")) v.remove_prefix(3);
-  return starts_with(v, kMagic) ? 100 : 0;
+  return starts_with(without_bom(v), kMagic) ? 100 : 0;
 }
 
 std::unique_ptr<CurveReader> open_native(std::shared_ptr<const FileData> fd,

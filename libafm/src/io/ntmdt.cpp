@@ -63,13 +63,9 @@ ForceCurve parse_ntmdt(const FileData& fd) {
     split_cells(t, '\t', cells);
     const std::size_t lineno = cur.line_number();
     if (cells.size() != 3) {
-      FileLocation w;
-      w.line = lineno;
-      throw ParseError(file, w,
-                       fmt::format("{}: expected 3 tab-separated cells (height, DFL approach, DFL "
-                                   "retract), found {}{}",
-                                   kReader, cells.size(),
-                                   cells.size() < 3 && cur.at_end() ? " (truncated last row?)" : ""));
+      throw cell_count_error(file, entry_location({}, lineno), kReader, 3,
+                             "tab-separated cells (height, DFL approach, DFL retract)", cells.size(),
+                             cur.at_end());
     }
     for (std::size_t i = 0; i < 3; ++i)
       col[i].push_back(number_cell(cells[i], file, lineno, i + 1, kNames[i], true));

@@ -4,6 +4,7 @@
 #pragma once
 
 #include <cstddef>
+#include <optional>
 #include <string>
 #include <string_view>
 #include <vector>
@@ -20,6 +21,11 @@ inline std::string_view trim(std::string_view s) {
   while (!s.empty() && (s.back() == ' ' || s.back() == '\t' || s.back() == '\r'))
     s.remove_suffix(1);
   return s;
+}
+
+/// The text without a leading UTF-8 byte-order mark.
+inline std::string_view without_bom(std::string_view s) {
+  return s.size() >= 3 && s.substr(0, 3) == "\xEF\xBB\xBF" ? s.substr(3) : s;
 }
 
 inline bool starts_with(std::string_view s, std::string_view p) {
@@ -118,5 +124,41 @@ inline double number_cell(std::string_view cell, const std::string& file, std::s
 /// Throws ParseError when the buffer holds a NUL byte or is mostly non-text, naming the
 /// first offending byte offset.
 void require_text(std::string_view data, const std::string& file, std::string_view reader);
+
+/// In the value part of a "key: value   key2: value2" comment, the position of the run of
+/// three or more blanks that starts the next "key:" pair (a key is one word followed by a
+/// colon), or npos when the value runs to the end.
+inline std::size_t next_meta_pair_start(std::string_view rest) {
+  for (std::size_t i = rest.find("   "); i != std::string_view::npos; i = rest.find("   ", i + 1)) {
+    std::size_t j = i;
+    while (j < rest.size() && rest[j] == ' ') ++j;
+    const auto c2 = rest.find(':', j);
+    const auto sp = rest.find(' ', j);
+    if (c2 != std::string_view::npos && (sp == std::string_view::npos || c2 < sp)) return i;
+  }
+  return std::string_view::npos;
+}
+
+/// The error of a data row with the wrong number of cells: "<reader>: expected <n>
+/// <cells>, found <m>" ("expected ..." alone when `reader` is empty), with the hint
+/// " (truncated last row?)" when the row is short and the last of the file.
+inline ParseError cell_count_error(const std::string& file, FileLocation where, std::string_view reader,
+                                   std::size_t expected, std::string_view cells, std::size_t found,
+                                   bool last_row) {
+  std::string msg = reader.empty() ? std::string() : std::string(reader) + ": ";
+  msg += "expected " + std::to_string(expected) + " " + std::string(cells) + ", found " + std::to_string(found);
+  if (found < expected && last_row) msg += " (truncated last row?)";
+  return ParseError(file, std::move(where), msg);
+}
+
+/// Location of a line and column, inside an archive also of its entry ("entry NAME").
+inline FileLocation entry_location(const std::string& entry, std::optional<std::size_t> line,
+                                   std::optional<std::size_t> column = std::nullopt) {
+  FileLocation w;
+  if (!entry.empty()) w.entry = "entry " + entry;
+  w.line = line;
+  w.column = column;
+  return w;
+}
 
 }  // namespace afm::io::detail

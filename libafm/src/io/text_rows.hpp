@@ -15,6 +15,7 @@
 
 #include "afm/curve.hpp"
 #include "afm/error.hpp"
+#include "io/text.hpp"
 
 namespace afm::io::detail {
 
@@ -47,11 +48,6 @@ class FastLines {
   char sep_;
   std::size_t line_ = 0;
 };
-
-/// The text without a leading UTF-8 byte-order mark.
-inline std::string_view without_bom(std::string_view s) {
-  return s.size() >= 3 && s.substr(0, 3) == "\xEF\xBB\xBF" ? s.substr(3) : s;
-}
 
 inline bool is_blank(char c) { return c == ' ' || c == '\t'; }
 

@@ -1,6 +1,7 @@
 #include "io/zip.hpp"
 
 #include <algorithm>
+#include <cctype>
 #include <unordered_map>
 
 #include <zip.h>
@@ -113,6 +114,43 @@ std::string ZipArchive::read(const std::string& name) const {
     throw ParseError(file_, where, "zip: entry missing from the archive");
   }
   return std::move(*r);
+}
+
+std::string first_local_entry_name(std::string_view b) {
+  if (b.size() < 30 || b[0] != 'P' || b[1] != 'K' || b[2] != 3 || b[3] != 4) return {};
+  // Local file header: the name length is the little-endian uint16 at offset 26, the name
+  // follows the 30-byte fixed part (PKWARE APPNOTE 4.3.7).
+  const auto len = static_cast<std::size_t>(static_cast<unsigned char>(b[26])) |
+                   (static_cast<std::size_t>(static_cast<unsigned char>(b[27])) << 8);
+  if (len == 0 || 30 + len > b.size()) return {};
+  return std::string(b.substr(30, len));
+}
+
+bool is_zip_file_entry(std::string_view name, std::string_view extension) {
+  if (name.empty() || name.back() == '/' || name.starts_with("__MACOSX/")) return false;
+  if (name.size() < extension.size()) return false;
+  const auto tail = name.substr(name.size() - extension.size());
+  return std::equal(tail.begin(), tail.end(), extension.begin(), extension.end(), [](char a, char b) {
+    return std::tolower(static_cast<unsigned char>(a)) == std::tolower(static_cast<unsigned char>(b));
+  });
+}
+
+int probe_zip_by_first_entry(std::string_view bytes, const std::string& file,
+                             std::string_view extension, std::uint64_t max_entry_bytes,
+                             const std::function<bool(std::string_view)>& looks_like,
+                             int match_score, int unreadable_score) {
+  try {
+    ZipArchive zip(bytes, file);
+    for (const auto& name : zip.names()) {
+      if (!is_zip_file_entry(name, extension)) continue;
+      const auto size = zip.size(name);
+      if (!size || *size > max_entry_bytes) return 0;
+      return looks_like(zip.read(name)) ? match_score : 0;
+    }
+  } catch (const Error&) {
+    return is_zip_file_entry(first_local_entry_name(bytes), extension) ? unreadable_score : 0;
+  }
+  return 0;
 }
 
 }  // namespace afm::io::detail

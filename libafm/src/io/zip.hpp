@@ -5,6 +5,7 @@
 #pragma once
 
 #include <cstdint>
+#include <functional>
 #include <memory>
 #include <optional>
 #include <string>
@@ -44,5 +45,24 @@ class ZipArchive {
   std::string file_;
   std::uint64_t max_entry_bytes_ = 0;
 };
+
+/// The name of the first entry in the zip's first local file header (readable even when
+/// the archive is truncated and libzip cannot open it), or empty.
+std::string first_local_entry_name(std::string_view bytes);
+
+/// Whether a zip entry name is a file ending in `extension` (case-insensitive, e.g.
+/// ".csv"), not a directory and not macOS resource-fork metadata (__MACOSX/).
+bool is_zip_file_entry(std::string_view name, std::string_view extension);
+
+/// Probe score of a zip archive by its first entry ending in `extension`:
+/// `match_score` when that entry's content satisfies `looks_like`, 0 when it does not, when
+/// it claims more than `max_entry_bytes` or when there is none; when the archive cannot be
+/// opened (e.g. truncated), `unreadable_score` if its first local entry has the extension
+/// (so that opening it reports the zip error instead of "format not recognised"), else 0.
+/// `bytes` must start like a zip (ZipArchive::looks_like_zip).
+int probe_zip_by_first_entry(std::string_view bytes, const std::string& file,
+                             std::string_view extension, std::uint64_t max_entry_bytes,
+                             const std::function<bool(std::string_view)>& looks_like,
+                             int match_score, int unreadable_score);
 
 }  // namespace afm::io::detail
