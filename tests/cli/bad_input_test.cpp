@@ -243,27 +243,19 @@ TEST(Help, ExitCodesAreDocumented) {
 // An empty line-scan file said "need at least 3 points, found 0"; a short last row had
 // no hint that the file was cut. Both now say what they are.
 TEST_F(BadInput, FrictionLoopEmptyAndTruncatedLineScans) {
-  const auto empty = file("loop_empty.csv", "");
-  auto r = run_afm("friction loop '" + empty + "'");
-  EXPECT_EQ(r.exit_code, 2);
-  EXPECT_EQ(r.err, "afm: " + empty +
-                       ": friction line-scan reader: empty file (expected [position,] trace, retrace columns)\n");
-  const auto blank = file("loop_blank.csv", "\n  \n");
-  r = run_afm("friction loop '" + blank + "'");
-  EXPECT_EQ(r.exit_code, 2);
-  EXPECT_EQ(r.err, "afm: " + blank +
-                       ": friction line-scan reader: empty file (expected [position,] trace, retrace columns)\n");
-  const auto trunc = file("loop_trunc.csv", "trace_V,retrace_V\n0.1,-0.1\n0.1,-0.1\n0.1\n");
-  r = run_afm("friction loop '" + trunc + "'");
-  EXPECT_EQ(r.exit_code, 2);
-  EXPECT_EQ(r.err, "afm: " + trunc +
-                       ": line 4: friction line-scan reader: expected 2 cells, found 1 (truncated last row?)\n");
-  const auto nan = file("loop_nan.csv", "trace_V,retrace_V\n0.1,-0.1\nnan,-0.1\n0.2,-0.1\n");
-  r = run_afm("friction loop '" + nan + "'");
-  EXPECT_EQ(r.exit_code, 2);
-  EXPECT_EQ(r.err, "afm: " + nan +
-                       ": line 3, column 1: column 'trace_V': non-finite value 'nan' (NaN and infinity are not "
-                       "accepted)\n");
+  auto expect_loop_error = [&](const std::string& name, const std::string& text, const std::string& message) {
+    const auto p = file(name, text);
+    const auto r = run_afm("friction loop '" + p + "'");
+    EXPECT_EQ(r.exit_code, 2) << name;
+    EXPECT_EQ(r.err, "afm: " + p + ": " + message + "\n");
+  };
+  const std::string empty = "friction line-scan reader: empty file (expected [position,] trace, retrace columns)";
+  expect_loop_error("loop_empty.csv", "", empty);
+  expect_loop_error("loop_blank.csv", "\n  \n", empty);
+  expect_loop_error("loop_trunc.csv", "trace_V,retrace_V\n0.1,-0.1\n0.1,-0.1\n0.1\n",
+                    "line 4: friction line-scan reader: expected 2 cells, found 1 (truncated last row?)");
+  expect_loop_error("loop_nan.csv", "trace_V,retrace_V\n0.1,-0.1\nnan,-0.1\n0.2,-0.1\n",
+                    "line 3, column 1: column 'trace_V': non-finite value 'nan' (NaN and infinity are not accepted)");
 }
 
 // A folder of mixed good and bad files given to afm pulloff (shell glob): the good curves
