@@ -96,9 +96,9 @@ TEST_P(SimulateFormats, EveryAnalysisCommandReadsIt) {
   ASSERT_TRUE(hj.contains("hamaker_J")) << hj.dump();
   EXPECT_NEAR(hj["hamaker_J"].get<double>() / kA, 1.0, 0.005);
 
-  // diagnose: the base model (smooth vdW, the simulator's own) matches the curve. (On a
-  // noise-free curve it may still name a rounding-level effect, so missing_effects is not
-  // asserted.)
+  // diagnose: the base model (smooth vdW, the simulator's own) matches the curve, so no
+  // effect is missing. The approach is short (30 nm start gap: no far-field baseline), the
+  // case where the alignment must take its offset from the retract far field.
   auto dj = json_ok(run_afm("diagnose" + q + " " + c.input_flags + " --hamaker 10e-20J --json"), "diagnose");
   if (dj.contains("results")) dj = dj["results"][0];
   if (dj.is_array()) dj = dj[0];
@@ -107,6 +107,8 @@ TEST_P(SimulateFormats, EveryAnalysisCommandReadsIt) {
   // The gap to the base model is rounding-level (the file's 10 digits): under 0.01 nN RMS
   // against a 73 nN pull-off force.
   EXPECT_LT(dj["gap_initial_nN"].get<double>(), 0.01) << dj.dump();
+  ASSERT_TRUE(dj.contains("missing_effects")) << dj.dump();
+  EXPECT_TRUE(dj["missing_effects"].empty()) << dj.dump();
 
   // plot curve: an SVG
   const auto svg = dir / "curve.svg";

@@ -104,7 +104,14 @@ struct Prepared {
   double shift0_m = 0.0;           // initial piezo shift: measured z = model z + shift
   double model_z_min_m = 0.0;      // the model's retract must reach this z (model frame)
   bool liquid = false;
+  // Too few approach far-field samples to fix the deflection offset (a short approach):
+  // the retract far field serves as the baseline of the alignment too. Without a baseline
+  // the contact region alone cannot tell a piezo shift from an offset (slope 1).
+  bool align_on_retract_far = false;
 };
+
+// Fewest approach far-field samples that fix the alignment's deflection offset.
+constexpr std::ptrdiff_t kMinBaselineSamples = 20;
 
 const std::vector<CandidateDef>& candidate_defs() {
   static const std::vector<CandidateDef> defs = [] {
@@ -260,7 +267,9 @@ struct Evaluator {
       double a11 = 0, a12 = 0, a22 = 0, b1 = 0, b2 = 0;
       for (std::size_t i = 0; i < p.z.size(); ++i) {
         const Region reg = p.region[i];
-        if (reg != Region::approach_far && reg != Region::contact) continue;
+        if (reg != Region::approach_far && reg != Region::contact &&
+            !(p.align_on_retract_far && reg == Region::retract_far))
+          continue;
         const bool approach = i < p.n_app;
         double v, g;
         sample(approach ? *app : *ret, p.z[i] - shift, approach, v, g);
@@ -753,6 +762,9 @@ Prepared prepare(const ForceCurve& c, const Options& o) {
     else r = Region::retract_adhesive;
     p.region[p.n_app + j] = r;
   }
+  p.align_on_retract_far =
+      std::count(p.region.begin(), p.region.begin() + static_cast<std::ptrdiff_t>(p.n_app), Region::approach_far) <
+      kMinBaselineSamples;
 
   // Samples beside a jump of the measured curve: where the jump falls between two samples
   // is below the resolution of either curve, so they carry no shape information (the
