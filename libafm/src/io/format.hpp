@@ -3,12 +3,14 @@
 #pragma once
 
 #include <filesystem>
+#include <fstream>
 #include <functional>
 #include <memory>
 #include <string>
 #include <string_view>
 #include <vector>
 
+#include "afm/error.hpp"
 #include "afm/io.hpp"
 
 namespace afm::io::detail {
@@ -81,5 +83,15 @@ std::unique_ptr<CurveReader> open_afmformats_h5(std::shared_ptr<const FileData>,
 int probe_afmformats_h5(const FileData&);
 std::unique_ptr<CurveReader> open_jpk(std::shared_ptr<const FileData>, const ReadOptions&);
 int probe_jpk(const FileData&);
+
+/// Writes a file through a stream writer (write(std::ostream&)); throws afm::Error naming
+/// the file when it cannot be opened or the writing fails. Shared by the curve writers.
+template <class Write>
+void write_file(const std::filesystem::path& path, Write&& write) {
+  std::ofstream f(path, std::ios::binary);
+  if (!f) throw Error("cannot write " + path.string());
+  write(static_cast<std::ostream&>(f));
+  if (!f) throw Error("error while writing " + path.string());
+}
 
 }  // namespace afm::io::detail

@@ -790,10 +790,7 @@ void write_jpk_text(const ForceCurve& c, std::ostream& out) {
 }
 
 void write_jpk_text(const ForceCurve& curve, const std::filesystem::path& path) {
-  std::ofstream f(path, std::ios::binary);
-  if (!f) throw Error("cannot write " + path.string());
-  write_jpk_text(curve, f);
-  if (!f) throw Error("error while writing " + path.string());
+  detail::write_file(path, [&](std::ostream& out) { write_jpk_text(curve, out); });
 }
 
 }  // namespace afm::io

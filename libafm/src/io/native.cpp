@@ -502,10 +502,7 @@ void write_native(const ForceCurve& c, std::ostream& out) {
 }
 
 void write_native(const ForceCurve& curve, const std::filesystem::path& path) {
-  std::ofstream f(path, std::ios::binary);
-  if (!f) throw Error("cannot write " + path.string());
-  write_native(curve, f);
-  if (!f) throw Error("error while writing " + path.string());
+  detail::write_file(path, [&](std::ostream& out) { write_native(curve, out); });
 }
 
 }  // namespace afm::io
