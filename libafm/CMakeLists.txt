@@ -24,6 +24,14 @@ target_link_libraries(afm
           tomlplusplus::tomlplusplus PkgConfig::LIBZIP ZLIB::ZLIB PkgConfig::HDF5
           PkgConfig::CRYPTO)
 target_compile_definitions(afm PRIVATE AFM_VERSION="${PROJECT_VERSION}")
+# Calls inside the library bind to its own definitions instead of going through the PLT
+# (no interposition of exported symbols), so the compiler may inline them. Without it
+# every member of an exported class (e.g. the DEM's System::Impl, whose step calls its
+# force loop each time step) is an out-of-line PLT call: the thesis DEM run took 1.5x
+# as long (bench/dem_bench.cpp).
+if(CMAKE_CXX_COMPILER_ID MATCHES "GNU|Clang")
+  target_compile_options(afm PRIVATE -fno-semantic-interposition)
+endif()
 
 install(TARGETS afm EXPORT afmTargets
   LIBRARY DESTINATION ${CMAKE_INSTALL_LIBDIR}

@@ -53,6 +53,35 @@ TEST(DemSystem, ElasticCollisionConservesEnergy) {
   EXPECT_NEAR(sys.particles()[0].velocity_m_per_s.x, -0.01, 1e-8);
 }
 
+// A small system lists every interacting pair (near or far) once and never rebuilds; a
+// large one (cell list, rebuilt when a particle moved half the skin) gives the same
+// collision. Two balls 100 R apart close at 2 cm/s with a skin of R/100: with a list of
+// near pairs only, they would meet without a contact if nothing were rebuilt.
+TEST(DemSystem, CompleteListOfASmallSystemMatchesTheRebuiltCellList) {
+  const double R = 1e-4, m = 1e-6, kn = 100.0, v = 0.01;
+  Settings s;
+  s.time_step_s = forces::contact_duration(0.5 * m, kn) / 200;
+  s.skin_m = R / 100;
+  const double travel = 100 * R;  // gap to close, then as far again after the bounce
+  const auto steps = static_cast<std::size_t>(2 * travel / (2 * v) / s.time_step_s);
+  auto run = [&](int spectators) {
+    System sys(s);
+    sys.set_pair_model(0, 0, linear(kn, 1.0));
+    sys.add_particle(ball({0, 0, 0}, {v, 0, 0}, R, m));
+    sys.add_particle(ball({2 * R + travel, 0, 0}, {-v, 0, 0}, R, m));
+    // Resting spectators far away (1 m): they only push the count past the brute-force size.
+    for (int k = 0; k < spectators; ++k) sys.add_particle(ball({1.0 + 4 * R * k, 1.0, 1.0}, {}, R, m));
+    sys.run(steps);
+    return std::make_pair(sys.particles()[0].velocity_m_per_s.x, sys.rebuilds());
+  };
+  const auto [v_small, rebuilds_small] = run(0);
+  const auto [v_large, rebuilds_large] = run(40);
+  EXPECT_NEAR(v_small, -v, 1e-6 * v);  // elastic: the velocities are exchanged
+  EXPECT_NEAR(v_large, v_small, 1e-9 * v);
+  EXPECT_EQ(rebuilds_small, 1u);
+  EXPECT_GT(rebuilds_large, 100u);  // 2 x 100 R of travel with a skin of R/100
+}
+
 TEST(DemSystem, RestitutionFromABounce) {
   for (double e : {0.3, 0.6, 0.9}) {
     const double R = 1e-4, m = 1e-6, kn = 100.0;

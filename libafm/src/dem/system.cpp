@@ -26,6 +26,11 @@ overloaded(Ts...) -> overloaded<Ts...>;
 constexpr double kInf = std::numeric_limits<double>::infinity();
 // Below this many particles build() pairs them by brute force instead of a cell list.
 constexpr std::size_t kBruteForceBelow = 32;
+// A system with at most this many interacting pairs (particle-particle and particle-wall
+// type pairs with a model) lists all of them, near or far: a far pair costs one geometry
+// evaluation per step and adds an exact zero, and the list never goes stale, so the steps
+// need not track displacements against the skin (the AFM scenarios: 3 or 2 contacts).
+constexpr std::size_t kCompleteListMaxPairs = 16;
 
 struct Resolved {
   bool active = false;
@@ -267,7 +272,9 @@ std::vector<std::pair<std::size_t, std::size_t>> neighbour_pairs_cell_list(const
 
 // --- System --------------------------------------------------------------------------
 
-struct System::Impl {
+// Hidden: the solver's internals are not part of the ABI, so calls between them bind directly
+// (no PLT) and may be inlined.
+struct [[gnu::visibility("hidden")]] System::Impl {
   Settings settings;
   std::vector<Particle> particles;
   std::vector<Wall> walls;
@@ -285,6 +292,7 @@ struct System::Impl {
   // kicks and torque resets are skipped (they would add zeros); gravity likewise.
   bool rotation = false, gravity = false;
   bool validated = false, forces_ready = false, need_build = true;
+  bool complete_list = false;  // every interacting pair is listed: no rebuild is ever needed
   double time = 0;
   std::size_t steps = 0, rebuilds = 0;
   std::vector<std::string> warnings;
@@ -444,15 +452,28 @@ struct System::Impl {
       x[i] = particles[i].position_m;
       r[i] = particles[i].radius_m;
     }
+    auto interacts = [&](std::size_t i, std::size_t j) {
+      return model(particles[i].type, particles[j].type).active && !(particles[i].kinematic && particles[j].kinematic);
+    };
+    complete_list = false;
+    if (n < kBruteForceBelow) {
+      std::size_t count = 0;
+      for (std::size_t i = 0; i < n; ++i) {
+        for (std::size_t j = i + 1; j < n; ++j) count += interacts(i, j) ? 1 : 0;
+        if (!particles[i].kinematic)
+          for (const auto& w : walls) count += model(particles[i].type, w.type).active ? 1 : 0;
+      }
+      complete_list = count <= kCompleteListMaxPairs;
+    }
     // Few particles: checking every pair is cheaper than binning them (same pairs; the
     // cell list is tested equal to brute force).
-    const auto pairs = n < kBruteForceBelow ? neighbour_pairs_brute_force(x, r, max_range + skin)
-                                            : neighbour_pairs_cell_list(x, r, max_range + skin);
+    const double reach = complete_list ? kInf : max_range + skin;
+    const auto pairs = n < kBruteForceBelow ? neighbour_pairs_brute_force(x, r, reach)
+                                            : neighbour_pairs_cell_list(x, r, reach);
     for (const auto& [i, j] : pairs) {
       const Resolved& m = model(particles[i].type, particles[j].type);
-      if (!m.active) continue;
-      if (particles[i].kinematic && particles[j].kinematic) continue;
-      if (norm(x[j] - x[i]) - r[i] - r[j] >= m.range + skin) continue;
+      if (!interacts(i, j)) continue;
+      if (!complete_list && norm(x[j] - x[i]) - r[i] - r[j] >= m.range + skin) continue;
       Contact c;
       c.i = std::uint32_t(i);
       c.j = std::uint32_t(j);
@@ -473,7 +494,7 @@ struct System::Impl {
         const Resolved& m = model(particles[i].type, walls[w].type);
         if (!m.active) continue;
         const double D = dot(x[i] - walls[w].point_m, walls[w].normal) - r[i];
-        if (D >= m.range + skin) continue;
+        if (!complete_list && D >= m.range + skin) continue;
         Contact c;
         c.i = std::uint32_t(i);
         c.j = std::uint32_t(w);
@@ -538,7 +559,7 @@ struct System::Impl {
   // The contacts that are a linear spring-dashpot (+ MFiX vdW) and nothing else, in a
   // small loop of their own (no tangential history, no extras: everything stays in
   // registers). Same kernels and the same force as the general loop below.
-  [[gnu::noinline]] void simple_forces() {
+  void simple_forces() {
     for (std::size_t k = 0; k < pp_simple; ++k) {
       const Contact& c = pp[k];
       Particle& pi = particles[c.i];
@@ -698,7 +719,7 @@ struct System::Impl {
       const Vec3 d = p.position_m - x_at_build[i];
       max_d2 = std::max(max_d2, dot(d, d));
     }
-    if (max_d2 > 0.25 * skin * skin) build();
+    if (!complete_list && max_d2 > 0.25 * skin * skin) build();
     compute_forces();
     time += dt;
     ++steps;
@@ -724,8 +745,19 @@ struct System::Impl {
     const double dt = settings.time_step_s;
     kick(0.5 * dt);
     drift_and_forces();
+    if (complete_list)
+      leapfrog<false>(count - 1);
+    else
+      leapfrog<true>(count - 1);
+    kick(0.5 * dt);
+  }
+  // The fused kick-drift steps of run(); kTrack: follow the displacements since the last
+  // neighbour-list build (not needed, and skipped, when the list is complete).
+  template <bool kTrack>
+  void leapfrog(std::size_t count) {
+    const double dt = settings.time_step_s;
     const std::size_t n = particles.size();
-    for (std::size_t s = 1; s < count; ++s) {
+    for (std::size_t s = 0; s < count; ++s) {
       double max_d2 = 0;
       for (std::size_t i = 0; i < n; ++i) {
         Particle& p = particles[i];
@@ -738,15 +770,16 @@ struct System::Impl {
           p.velocity_m_per_s += c * p.force_N;
           if (rotation) p.angular_velocity_rad_per_s += (dt * inv_I[i]) * p.torque_N_m;
         }
-        const Vec3 d = p.position_m - x_at_build[i];
-        max_d2 = std::max(max_d2, dot(d, d));
+        if constexpr (kTrack) {
+          const Vec3 d = p.position_m - x_at_build[i];
+          max_d2 = std::max(max_d2, dot(d, d));
+        }
       }
-      if (max_d2 > 0.25 * skin * skin) build();
+      if (kTrack && max_d2 > 0.25 * skin * skin) build();
       compute_forces();
       time += dt;
       ++steps;
     }
-    kick(0.5 * dt);
   }
   void step() {
     prepare();
