@@ -274,3 +274,51 @@ TEST(CliReproduce, ThesisExitsZeroAndNamesTheInconsistencies) {
   EXPECT_EQ(r.exit_code, 1);
   std::filesystem::remove_all(dir);
 }
+
+TEST(CliHamaker, FromPulloffSingleCurve) {
+  // `afm pulloff ONE_CURVE --json`: n = 1, the 95 % interval of the mean is null. A is the
+  // formula's, A = 12 D0^2 F / (c R) = 6 D0^2 k delta / R (DMT, eq. 3.5); its interval holds
+  // what can be propagated (D0 at 10 %, the curve's baseline noise), marked as such.
+  const auto dir = afm::test::temp_dir("hamaker_single");
+  const double delta = 2.5e-8, k = 0.485, R = 20e-9, D0 = 0.165e-9, noise = 1e-9;
+  const std::string groups = R"("groups": [{"key": "mica", "n": 1, "mean_deflection_m": 2.5e-8,
+      "ci95_deflection_m": null, "std_deflection_m": null, "spring_constant_N_per_m": 0.485,
+      "tip_radius_m": 2e-8, "populations": [{"n": 1, "mean_deflection_m": 2.5e-8,
+      "ci95_deflection_m": null, "label": "A"}]}], "errors": [])";
+  afm::test::write_file(dir / "one.json", R"({"curves": [{"file": "a.csv", "index": 0, "ok": true, "group": "mica",
+      "pulloff_deflection_m": 2.5e-8, "baseline_noise_m": 1e-9}], )" + groups + "}");
+  afm::test::write_file(dir / "bare.json", "{" + groups + "}");
+  const double A = 6 * D0 * D0 * k * delta / R;
+  // With the curve's noise: u95(A)/A = sqrt((2 x 0.10)^2 + (1.96 noise / delta)^2).
+  auto r = run_afm("hamaker --from-pulloff '" + (dir / "one.json").string() + "' --json --no-mc");
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  auto j = json_of(r)["results"][0];
+  EXPECT_NEAR(j["hamaker_J"].get<double>() / A, 1.0, 1e-12);
+  EXPECT_EQ(j["n"], 1);
+  EXPECT_EQ(j["single_curve"], true);
+  EXPECT_TRUE(j["deflection_spread"].is_null());
+  EXPECT_DOUBLE_EQ(j["curve_noise_m"].get<double>(), noise);
+  const double rel_noise = 1.959963984540054 * noise / delta;
+  EXPECT_NEAR(j["u95_J"].get<double>() / (A * std::sqrt(0.2 * 0.2 + rel_noise * rel_noise)), 1.0, 1e-9);
+  EXPECT_NE(j["single_curve_note"].get<std::string>().find("baseline noise"), std::string::npos);
+  // Without per-curve noise: D0 alone, u95 = 0.20 A; the text output says so.
+  r = run_afm("hamaker --from-pulloff '" + (dir / "bare.json").string() + "' --json --no-mc");
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  j = json_of(r)["results"][0];
+  EXPECT_NEAR(j["hamaker_J"].get<double>() / A, 1.0, 1e-12);
+  EXPECT_NEAR(j["u95_J"].get<double>() / (0.2 * A), 1.0, 1e-9);
+  EXPECT_TRUE(j["curve_noise_m"].is_null());
+  r = run_afm("hamaker --from-pulloff '" + (dir / "bare.json").string() + "' --no-mc");
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  EXPECT_NE(r.out.find(fmt::format("Hamaker constant: {:.2f} +- {:.2f} x 1e-20 J", A / 1e-20, 0.2 * A / 1e-20)),
+            std::string::npos)
+      << r.out;
+  EXPECT_NE(r.out.find("n = 1: no spread from one curve"), std::string::npos) << r.out;
+  // A null interval with n > 1 is still an error (exit 2), naming the key.
+  afm::test::write_file(dir / "three.json", R"({"groups": [{"key": "x", "n": 3, "mean_deflection_m": 1e-8,
+      "ci95_deflection_m": null}]})");
+  r = run_afm("hamaker --from-pulloff '" + (dir / "three.json").string() + "' --k 0.1N/m --radius 20nm --no-mc");
+  EXPECT_EQ(r.exit_code, 2);
+  EXPECT_NE(r.err.find("ci95_deflection_m"), std::string::npos) << r.err;
+  std::filesystem::remove_all(dir);
+}

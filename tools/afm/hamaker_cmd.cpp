@@ -161,8 +161,17 @@ void warn(const contact::HamakerResult& r) {
   for (const auto& w : r.warnings) std::cerr << "afm: warning: " << w << "\n";
 }
 
+// What the interval of a one-curve group holds (it is not a spread of pull-offs).
+std::string single_curve_note(const contact::PulloffGroup& g) {
+  return g.curve_noise_m
+             ? "no spread from one curve: the interval holds D0, k, R and this curve's baseline noise "
+               "only, not the curve-to-curve scatter"
+             : "no spread from one curve: the interval holds D0, k and R only (no pull-off uncertainty "
+               "in the result), not the curve-to-curve scatter";
+}
+
 int run_from_pulloff(const HamakerOptions& o) {
-  const auto groups = contact::read_pulloff_result(o.from_pulloff);
+  const auto groups = contact::read_pulloff_result(o.from_pulloff, /*accept_single_curve=*/true);
   const auto k_flag = uq(o.k, units::dim::stiffness, "--k");
   const auto r_flag = uq(o.radius, units::dim::length, "--radius");
   nlohmann::json results = nlohmann::json::array();
@@ -174,6 +183,12 @@ int run_from_pulloff(const HamakerOptions& o) {
       q.deflection_m = g.mean_deflection_m;
       q.deflection_u_m = g.ci95_deflection_m;  // 95 % interval of the mean (thesis convention)
       q.stated = uncertainty::Stated::expanded95;
+      if (g.single_curve) {
+        // One curve: no spread to take an interval of the mean from. What can be given is
+        // the curve's own reading noise (its baseline rms, a standard uncertainty, as a
+        // 95 % half-width here) when the result carries it, else nothing.
+        q.deflection_u_m = g.curve_noise_m ? uncertainty::kCoverageFactor95 * *g.curve_noise_m : 0.0;
+      }
       q.spring_constant_N_per_m = k_flag ? k_flag : g.spring_constant_N_per_m;
       if (!q.spring_constant_N_per_m) throw MissingMetadata("spring constant", "--k", o.from_pulloff);
       q.spring_constant_u_N_per_m = o.k_u.empty() ? 0.0 : units::parse_quantity(o.k_u, units::dim::stiffness, "--k-u");
@@ -189,8 +204,17 @@ int run_from_pulloff(const HamakerOptions& o) {
       j["group"] = "";
       j["environment"] = g.environment.empty() ? o.environment : g.environment;
       j["n"] = g.n;
+      j["single_curve"] = g.single_curve;
+      if (g.single_curve) {
+        j["single_curve_note"] = single_curve_note(g);
+        j["deflection_spread"] = nullptr;
+        j["curve_noise_m"] = opt(g.curve_noise_m);
+      }
       results.push_back(j);
-      if (!o.json) print_text(r, q, fmt::format("group {} (n = {})", g.key, g.n));
+      if (!o.json) {
+        print_text(r, q, fmt::format("group {} (n = {})", g.key, g.n));
+        if (g.single_curve) fmt::print("  n = 1: {}\n", single_curve_note(g));
+      }
       ++ok;
     } catch (const Error& e) {
       errors.push_back({o.from_pulloff + " group " + g.key, e.what()});

@@ -113,6 +113,12 @@ struct PulloffGroup {
   std::optional<double> spring_constant_N_per_m;  ///< from the group or its curves' metadata
   std::optional<double> tip_radius_m;
   std::string environment;  ///< from the group, when present
+  /// n = 1, read with accept_single_curve: one curve has no spread, so the result has no
+  /// 95 % interval (null); ci95_deflection_m is then 0 and is NOT an interval.
+  bool single_curve = false;
+  /// With single_curve: the one curve's retract-baseline noise (rms, m) from the result's
+  /// curves[] (`baseline_noise_m`), the reading uncertainty of its pull-off, when given.
+  std::optional<double> curve_noise_m;
   /// populations[] of the group (multi-modal pull-off), each n, mean, 95 % half-width.
   struct Population {
     std::size_t n = 0;
@@ -123,7 +129,8 @@ struct PulloffGroup {
 };
 
 /// Reads the groups of a pull-off result JSON. Throws ParseError (file, entry) when the
-/// file is not such a result or a group lacks a required key.
-std::vector<PulloffGroup> read_pulloff_result(const std::string& path);
+/// file is not such a result or a group lacks a required key. A group of one curve has a
+/// null ci95_deflection_m: an error unless accept_single_curve (then single_curve is set).
+std::vector<PulloffGroup> read_pulloff_result(const std::string& path, bool accept_single_curve = false);
 
 }  // namespace afm::contact

@@ -5,6 +5,7 @@
 #include <cmath>
 #include <fstream>
 #include <iterator>
+#include <string_view>
 
 #include <ceres/jet.h>
 #include <fmt/format.h>
@@ -347,9 +348,29 @@ std::optional<double> common_curve_value(const nlohmann::json& root, const std::
   return common;
 }
 
+// The baseline noise of the one usable curve of a group (single-curve groups), when the
+// result's curves[] name their group and carry it.
+std::optional<double> single_curve_noise(const nlohmann::json& root, const std::string& key) {
+  auto it = root.find("curves");
+  if (it == root.end() || !it->is_array()) return std::nullopt;
+  std::optional<double> noise;
+  std::size_t found = 0;
+  for (const auto& c : *it) {
+    if (!c.is_object()) continue;
+    auto g = c.find("group");
+    auto ok = c.find("ok");
+    if (g == c.end() || !g->is_string() || g->get<std::string>() != key) continue;
+    if (ok != c.end() && ok->is_boolean() && !ok->get<bool>()) continue;
+    ++found;
+    noise = number_at(c, "baseline_noise_m");
+  }
+  if (found != 1 || !noise || *noise < 0.0) return std::nullopt;
+  return noise;
+}
+
 }  // namespace
 
-std::vector<PulloffGroup> read_pulloff_result(const std::string& path) {
+std::vector<PulloffGroup> read_pulloff_result(const std::string& path, bool accept_single_curve) {
   std::ifstream f(path, std::ios::binary);
   if (!f) throw ParseError(path, {}, "cannot open the pull-off result");
   const std::string text((std::istreambuf_iterator<char>(f)), std::istreambuf_iterator<char>());
@@ -378,15 +399,25 @@ std::vector<PulloffGroup> read_pulloff_result(const std::string& path) {
     PulloffGroup pg;
     auto k = g.find("key");
     pg.key = (k != g.end() && k->is_string()) ? k->get<std::string>() : fmt::format("group {}", i);
+    if (auto n = number_at(g, "n"); n && *n >= 0) pg.n = static_cast<std::size_t>(*n);
+    // One curve: no spread, the interval is null (`afm pulloff` writes null, not 0).
+    auto single = [&](const nlohmann::json& o, std::size_t n) {
+      auto c = o.find("ci95_deflection_m");
+      return accept_single_curve && n == 1 && (c == o.end() || c->is_null());
+    };
+    pg.single_curve = single(g, pg.n);
     for (const char* req : {"mean_deflection_m", "ci95_deflection_m"}) {
-      if (!number_at(g, req)) {
+      if (!number_at(g, req) && !(pg.single_curve && std::string_view(req) == "ci95_deflection_m")) {
         w.entry = fmt::format("groups[{}].{}", i, req);
-        throw ParseError(path, w, "expected a finite number, found none");
+        throw ParseError(path, w,
+                         pg.n == 1 ? "expected a finite number, found none (a group of one curve has no 95 % "
+                                     "interval)"
+                                   : "expected a finite number, found none");
       }
     }
     pg.mean_deflection_m = *number_at(g, "mean_deflection_m");
-    pg.ci95_deflection_m = *number_at(g, "ci95_deflection_m");
-    if (auto n = number_at(g, "n"); n && *n >= 0) pg.n = static_cast<std::size_t>(*n);
+    pg.ci95_deflection_m = pg.single_curve ? 0.0 : *number_at(g, "ci95_deflection_m");
+    if (pg.single_curve) pg.curve_noise_m = single_curve_noise(root, pg.key);
     pg.mean_force_N = number_at(g, "mean_force_N");
     pg.ci95_force_N = number_at(g, "ci95_force_N");
     if (auto e = g.find("environment"); e != g.end() && e->is_string()) pg.environment = e->get<std::string>();
@@ -399,13 +430,14 @@ std::vector<PulloffGroup> read_pulloff_result(const std::string& path) {
       for (const auto& p : *ps) {
         auto m = p.is_object() ? number_at(p, "mean_deflection_m") : std::nullopt;
         auto c = p.is_object() ? number_at(p, "ci95_deflection_m") : std::nullopt;
-        if (!m || !c) {
+        const bool one = p.is_object() && number_at(p, "n") == std::optional<double>(1.0) && single(p, 1);
+        if (!m || (!c && !one)) {
           w.entry = fmt::format("groups[{}].populations", i);
           throw ParseError(path, w, "expected mean_deflection_m and ci95_deflection_m in each population");
         }
         PulloffGroup::Population pop;
         pop.mean_deflection_m = *m;
-        pop.ci95_deflection_m = *c;
+        pop.ci95_deflection_m = c.value_or(0.0);  // one curve: 0, not an interval
         if (auto n = number_at(p, "n"); n && *n >= 0) pop.n = static_cast<std::size_t>(*n);
         pg.populations.push_back(pop);
       }
