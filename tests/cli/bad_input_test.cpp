@@ -223,7 +223,7 @@ TEST_F(BadInput, JpkTextUnknownUnitAndCountMismatch) {
   expect_error(file("n.txt", head + "# units: m N\n#\n1 2\n2 x\n3 4\n"),
                "line 9, column 2: column 'vDeflection': expected a number, found 'x'");
   expect_error(file("t.txt", head + "# units: m N\n#\n1 2\n2 3\n3"),
-               "line 10: JPK text reader: expected 2 cells, found 1 (truncated row?)");
+               "line 10: JPK text reader: expected 2 cells, found 1 (truncated last row?)");
 }
 
 TEST(Help, ExitCodesAreDocumented) {

@@ -125,13 +125,17 @@ TEST(JpkTextWriter, HandCurveRoundTrip) {
   EXPECT_EQ(m.instrument, "simulation");
   EXPECT_EQ(m.date, "2021-06-30");
   EXPECT_EQ(m.time, "12:04:16");
-  // What JPK has no field for is kept under libafm.* keys (SI).
-  EXPECT_EQ(m.extra.at("libafm.tip_radius"), "2.5e-06");
-  EXPECT_EQ(m.extra.at("libafm.hamaker"), "1.11e-21");
-  EXPECT_EQ(m.extra.at("libafm.cutoff_distance"), "1.65e-10");
-  EXPECT_EQ(m.extra.at("libafm.humidity"), "0.45");
-  EXPECT_EQ(m.extra.at("libafm.sample"), "PC");
-  EXPECT_EQ(m.extra.at("libafm.environment"), "air");
+  // What JPK has no field for goes under libafm.* keys (SI, shortest round-trip digits)
+  // and comes back onto the typed metadata, exactly.
+  ASSERT_TRUE(m.tip_radius_m && m.hamaker_J && m.cutoff_distance_m && m.humidity);
+  EXPECT_EQ(*m.tip_radius_m, 2.5e-6);
+  EXPECT_EQ(*m.hamaker_J, 1.11e-21);
+  EXPECT_EQ(*m.cutoff_distance_m, 0.165e-9);
+  EXPECT_EQ(*m.humidity, 0.45);
+  EXPECT_EQ(m.sample, "PC");
+  EXPECT_EQ(m.environment, "air");
+  EXPECT_EQ(m.extra.count("libafm.tip_radius"), 0u);
+  EXPECT_EQ(m.extra.count("libafm.sample"), 0u);
   EXPECT_EQ(m.extra.at("data-description.probe"), "PC particle");
   EXPECT_EQ(m.extra.at("data-description.modification-software"), "libafm test");
   EXPECT_EQ(m.extra.at("simulation.effects"), "asperity");

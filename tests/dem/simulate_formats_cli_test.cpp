@@ -51,8 +51,8 @@ struct Case {
   const char* format;
   const char* file;
   const char* detected;
-  // JPK's format has no tip-radius field (it is kept as libafm.tip_radius in the extra
-  // metadata), so the analyses are given it; the native file carries it.
+  // Extra analysis flags. None: JPK's format has no tip-radius field, but the writer's
+  // `# libafm.tip_radius` line is read back as the tip radius, as the native file's.
   const char* input_flags;
 };
 
@@ -88,8 +88,8 @@ TEST_P(SimulateFormats, EveryAnalysisCommandReadsIt) {
   const double measured = pj["groups"][0]["mean_deflection_m"].get<double>();
   EXPECT_NEAR(measured / simulated, 1.0, 2e-3) << measured << " vs " << simulated;
 
-  // hamaker from that pull-off (DMT, k and R of the simulation): A within 0.5 %. (With one
-  // curve `--from-pulloff` refuses the group: its 95 % interval is undefined for n = 1.)
+  // hamaker from that pull-off (DMT, k and R of the simulation): A within 0.5 %. (`afm
+  // hamaker --from-pulloff` on this one-curve result: tests/io/jpk_text_cli_test.cpp.)
   auto hj = json_ok(run_afm(fmt_deflection("hamaker --deflection ", measured) + " --k 0.485N/m --radius 20nm --model dmt --json"),
                     "hamaker");
   if (!hj.contains("hamaker_J") && hj.contains("results")) hj = hj["results"][0];
@@ -128,7 +128,7 @@ TEST_P(SimulateFormats, EveryAnalysisCommandReadsIt) {
 
 INSTANTIATE_TEST_SUITE_P(Formats, SimulateFormats,
                          ::testing::Values(Case{"native", "sim.csv", "native", ""},
-                                           Case{"jpk-text", "sim.txt", "jpk-text", "--tip-radius 20nm"}),
+                                           Case{"jpk-text", "sim.txt", "jpk-text", ""}),
                          [](const ::testing::TestParamInfo<Case>& i) {
                            return std::string(i.param.format) == "native" ? "native" : "jpk_text";
                          });

@@ -130,6 +130,20 @@ TEST(JpkText, ErrorsNameTheLine) {
     EXPECT_EQ(*e.where().line, 12u);
     EXPECT_EQ(*e.where().column, 2u);
   }
+  // A row with the wrong cell count: the "truncated" hint only on the file's last row.
+  try {
+    read_text("midrow.txt", head + block(0, 0, "extend", "height vDeflection", "m N", nullptr) + "1 2\n2\n3 4\n");
+    ADD_FAILURE() << "no throw";
+  } catch (const afm::ParseError& e) {
+    EXPECT_EQ(e.message(), "JPK text reader: expected 2 cells, found 1");
+    EXPECT_EQ(*e.where().line, 12u);
+  }
+  try {
+    read_text("lastrow.txt", head + block(0, 0, "extend", "height vDeflection", "m N", nullptr) + "1 2\n2 3\n3 4 5\n");
+    ADD_FAILURE() << "no throw";
+  } catch (const afm::ParseError& e) {
+    EXPECT_EQ(e.message(), "JPK text reader: expected 2 cells, found 3");  // long: no hint
+  }
 }
 
 TEST(JpkText, RecordedNumPointsMismatchIsAWarning) {

@@ -114,6 +114,22 @@ TEST(JpkTextReal, PolymergelExport) {
   EXPECT_DOUBLE_EQ(c.segments[0].z_m[0], -5.6301164e-5);
 }
 
+TEST(JpkTextReal, NoLibafmLinesLeaveTheTypedFieldsJpkLacksEmpty) {
+  // JPK's own exports have no `# libafm.*` lines: tip radius, Hamaker constant, D0, sample
+  // stay unknown (analyses ask for them) and nothing libafm-specific appears in extra,
+  // while the JPK fields still read (k of the 2h export: SOURCES.md oracle, as above).
+  for (const char* rel : {"jpk-txt/force-save-JPK-2h.txt.gz", "jpk-txt/force-save-2021.06.30-12.04.16.071.txt",
+                          "jpk-txt/force-save-2021.06.30-13.48.08.425.txt"}) {
+    const auto c = read_one(rel);
+    EXPECT_FALSE(c.meta.tip_radius_m || c.meta.hamaker_J || c.meta.cutoff_distance_m || c.meta.humidity) << rel;
+    EXPECT_TRUE(c.meta.sample.empty() && c.meta.environment.empty()) << rel;
+    for (const auto& [k, v] : c.meta.extra) EXPECT_NE(k.rfind("libafm.", 0), 0u) << rel << ": " << k;
+    EXPECT_FALSE(c.meta.extra.empty()) << rel;  // the JPK header keys are still kept
+    ASSERT_TRUE(c.meta.spring_constant_N_per_m.has_value()) << rel;
+  }
+  EXPECT_DOUBLE_EQ(*read_one("jpk-txt/force-save-JPK-2h.txt.gz").meta.spring_constant_N_per_m, 0.16003071228781848);
+}
+
 TEST(NanoscopeTextReal, VeecoExport) {
   EXPECT_EQ(afm::io::detect_format(real_file("nanoscope-txt/veeco_file.txt.gz")), "nanoscope-text");
   const auto c = read_one("nanoscope-txt/veeco_file.txt.gz");

@@ -16,3 +16,8 @@ afm_add_test(NAME test_io_jpk_reader SOURCES io/jpk_reader_test.cpp SHARED_DATA 
 afm_add_test(NAME test_io_jpk_text_twin SOURCES io/jpk_text_twin_test.cpp SHARED_DATA)
 afm_add_test(NAME test_io_jpk_corrupt SOURCES io/jpk_corrupt_test.cpp SHARED_DATA LIBS PkgConfig::LIBZIP)
 afm_add_test(NAME test_io_jpk_fuzz_regressions SOURCES io/jpk_fuzz_regressions_test.cpp)
+afm_add_test(NAME test_io_jpk_text_metadata SOURCES io/jpk_text_metadata_test.cpp)
+afm_add_test(NAME test_io_jpk_text_cli SOURCES io/jpk_text_cli_test.cpp LIBS nlohmann_json::nlohmann_json)
+if(TARGET afm_tool)
+  add_dependencies(test_io_jpk_text_cli afm_tool)
+endif()

@@ -35,6 +35,7 @@
 #include "afm/io.hpp"
 #include "afm/units.hpp"
 #include "io/format.hpp"
+#include "io/metadata_keys.hpp"
 #include "io/text.hpp"
 #include "io/text_rows.hpp"
 
@@ -43,6 +44,8 @@ namespace afm::io::detail {
 namespace {
 
 constexpr std::string_view kReader = "JPK text reader";
+// Prefix of the metadata lines libafm's writer adds (what JPK has no field for).
+constexpr std::string_view kLibafmPrefix = "libafm.";
 
 // Candidate columns per quantity, best first. z is the piezo ("height"); without it, a
 // measured height stands in.
@@ -296,7 +299,7 @@ class Parser {
         begin_segment(cur.line_number());
         in_rows = true;
       }
-      row(line, cur.line_number());
+      row(line, cur.line_number(), cur.at_end());
     }
     if (in_rows) end_segment();
     if (builder_) finish_curve();
@@ -401,6 +404,8 @@ class Parser {
         if (k == "xPosition") m.grid->x_m = v;
         else if (k == "yPosition") m.grid->y_m = v;
         else if (v >= 0 && v < 1e9) m.grid->index = static_cast<std::size_t>(v);
+      } else if (starts_with(k, kLibafmPrefix) && apply_libafm_key(m, kv)) {
+        continue;
       } else {
         m.extra.emplace(k, kv.value);
         b.settings.emplace(k, kv.value);
@@ -408,9 +413,49 @@ class Parser {
     }
   }
 
+  // A `# libafm.<key>: value` line the writer puts where JPK has no field: back onto the
+  // typed metadata through the table native uses (io/metadata_keys.hpp), values in SI.
+  // False for a key the table does not know (kept in extra).
+  bool apply_libafm_key(Metadata& m, const KeyValue& kv) {
+    const std::string_view key = std::string_view(kv.key).substr(kLibafmPrefix.size());
+    auto fail = [&](std::string_view expected) {
+      FileLocation where;
+      where.line = kv.line;
+      where.entry = "metadata key '" + kv.key + "'";
+      return ParseError(file_, where,
+                        fmt::format("{}: {}: expected {}, found '{}'", kReader, kv.key, expected, kv.value));
+    };
+    if (const QuantityKey* q = find_quantity_key(key); q != nullptr && !q->jpk_field) {
+      double v = 0.0;
+      if (!parse_double(kv.value, v) || !std::isfinite(v)) {
+        throw fail(q->si_unit.empty() ? std::string("a finite number")
+                                      : fmt::format("a finite number in {}", q->si_unit));
+      }
+      if (const auto expected = check_failure(*q, v); !expected.empty()) throw fail(expected);
+      m.*(q->member) = v;
+      return true;
+    }
+    if (const TextKey* t = find_text_key(key); t != nullptr && !t->jpk_field) {
+      m.*(t->member) = kv.value;
+      return true;
+    }
+    if (key == "time") {  // written only when the date line cannot carry it
+      m.time = kv.value;
+      return true;
+    }
+    if (key == "grid_ix" || key == "grid_iy") {
+      double v = 0.0;
+      if (!parse_double(kv.value, v) || !is_grid_index(v)) throw fail("a grid index (integer >= 0)");
+      if (!m.grid) m.grid.emplace();
+      (key == "grid_ix" ? m.grid->ix : m.grid->iy) = static_cast<std::size_t>(v);
+      return true;
+    }
+    return false;
+  }
+
   // One data row. The fast path parses the used cells in place and skips the others;
   // the careful path (split + number_cell) runs only to word an error.
-  void row(std::string_view line, std::size_t lineno) {
+  void row(std::string_view line, std::size_t lineno, bool last_row) {
     const char* p = line.data();
     const char* end = p + line.size();
     const std::size_t n = map_.ncols;
@@ -438,21 +483,16 @@ class Parser {
       while (p < end && is_blank(*p)) ++p;
       ok = p == end;
     }
-    if (!ok) careful_row(line, lineno);
+    if (!ok) careful_row(line, lineno, last_row);
     for (std::size_t i = 0; i < n; ++i)
       if (targets_[i] != nullptr) targets_[i]->push_back(vals_[i] * map_.factor[i]);
   }
 
-  void careful_row(std::string_view line, std::size_t lineno) {
+  void careful_row(std::string_view line, std::size_t lineno, bool last_row) {
     cut_cells(line, ' ', cells_);
     const std::size_t n = map_.ncols;
-    if (cells_.size() != n) {
-      FileLocation where;
-      where.line = lineno;
-      throw ParseError(file_, where,
-                       fmt::format("{}: expected {} cells, found {}{}", kReader, n, cells_.size(),
-                                   cells_.size() < n ? " (truncated row?)" : ""));
-    }
+    if (cells_.size() != n)
+      throw cell_count_error(file_, entry_location({}, lineno), kReader, n, "cells", cells_.size(), last_row);
     const KeyValue* cols = block_.find("columns");
     const auto names = words(cols != nullptr ? cols->value : std::string());
     for (std::size_t i = 0; i < n; ++i) {
@@ -704,27 +744,22 @@ void write_jpk_text(const ForceCurve& c, std::ostream& out) {
     put("date", jd);
   } else {
     if (!m.date.empty()) put("date", m.date);
-    if (!m.time.empty()) put("libafm.time", m.time);
+    if (!m.time.empty()) put(std::string(detail::kLibafmPrefix) + "time", m.time);
   }
   // What JPK has no field for: the native keys, SI values.
-  auto q = [&](const char* key, const std::optional<double>& v) {
-    if (v) put(std::string("libafm.") + key, jpk_num(*v));
-  };
-  q("tip_radius", m.tip_radius_m);
-  q("hamaker", m.hamaker_J);
-  q("cutoff_distance", m.cutoff_distance_m);
-  q("youngs_modulus", m.youngs_modulus_Pa);
-  q("poisson_ratio", m.poisson_ratio);
-  q("probe_youngs_modulus", m.probe_youngs_modulus_Pa);
-  q("probe_poisson_ratio", m.probe_poisson_ratio);
-  q("humidity", m.humidity);
-  q("ph", m.ph);
-  q("ionic_strength", m.ionic_strength_mol_per_m3);
-  if (!m.sample.empty()) put("libafm.sample", m.sample);
-  if (!m.environment.empty()) put("libafm.environment", m.environment);
-  if (m.grid && m.grid->ix) put("libafm.grid_ix", std::to_string(*m.grid->ix));
-  if (m.grid && m.grid->iy) put("libafm.grid_iy", std::to_string(*m.grid->iy));
-  if (!m.format.empty() && m.format != "jpk-text" && m.format != "native") put("libafm.source_format", m.format);
+  // (io/metadata_keys.hpp: the table the native format and the jpk-text reader share).
+  const std::string prefix(detail::kLibafmPrefix);
+  for (std::size_t i = 0; i < detail::kWrittenQuantityKeys; ++i) {
+    const auto& k = detail::qk::kQuantityKeys[i];
+    if (const auto& v = m.*(k.member); v && !k.jpk_field) put(prefix + std::string(k.key), jpk_num(*v));
+  }
+  for (const auto& k : detail::kTextKeys) {
+    const std::string& v = m.*(k.member);
+    if (!k.jpk_field && !v.empty() && v.find('\n') == std::string::npos) put(prefix + std::string(k.key), v);
+  }
+  if (m.grid && m.grid->ix) put(prefix + "grid_ix", std::to_string(*m.grid->ix));
+  if (m.grid && m.grid->iy) put(prefix + "grid_iy", std::to_string(*m.grid->iy));
+  if (!m.format.empty() && m.format != "jpk-text" && m.format != "native") put(prefix + "source_format", m.format);
   for (const auto& [k, v] : m.extra) {
     if (written.count(k) || detail::is_segment_key(k) || k.empty() || k.find(':') != std::string::npos ||
         v.find('\n') != std::string::npos || k.find('\n') != std::string::npos)

@@ -17,6 +17,7 @@
 #include "afm/io.hpp"
 #include "afm/units.hpp"
 #include "io/format.hpp"
+#include "io/metadata_keys.hpp"
 #include "io/text.hpp"
 #include "io/text_rows.hpp"
 
@@ -126,52 +127,23 @@ void apply_key(Metadata& m, const std::string& key, const std::string& value,
   auto q = [&](const units::Dimension& dim, std::string_view def = {}) {
     return key_quantity(value, dim, key, file, line, def);
   };
-  auto positive = [&](double v) {
-    if (!(v > 0.0)) {
+  if (key == "afm-curve") return;
+  if (const QuantityKey* k = find_quantity_key(key)) {
+    const double v = q(k->dimension, k->default_unit);
+    if (const auto expected = check_failure(*k, v); !expected.empty()) {
       FileLocation where;
       where.line = line;
       where.entry = "metadata key '" + key + "'";
-      throw ParseError(file, where, "expected a positive value, found '" + value + "'");
+      throw ParseError(file, where, "expected " + std::string(expected) + ", found '" + value + "'");
     }
-    return v;
-  };
-  if (key == "afm-curve") return;
-  if (key == "spring_constant") m.spring_constant_N_per_m = positive(q(d::stiffness));
-  else if (key == "deflection_sensitivity" || key == "sensitivity")
-    m.deflection_sensitivity_m_per_V = positive(q(d::sensitivity));
-  else if (key == "tip_radius") m.tip_radius_m = positive(q(d::length));
-  else if (key == "velocity") m.velocity_m_per_s = positive(q(d::velocity));
-  else if (key == "retract_velocity") m.retract_velocity_m_per_s = positive(q(d::velocity));
-  else if (key == "hamaker") m.hamaker_J = positive(q(d::energy));
-  else if (key == "cutoff_distance") m.cutoff_distance_m = positive(q(d::length));
-  else if (key == "youngs_modulus") m.youngs_modulus_Pa = positive(q(d::pressure));
-  else if (key == "probe_youngs_modulus") m.probe_youngs_modulus_Pa = positive(q(d::pressure));
-  else if (key == "poisson_ratio") m.poisson_ratio = q(d::none);
-  else if (key == "probe_poisson_ratio") m.probe_poisson_ratio = q(d::none);
-  else if (key == "humidity") {
-    double h = q(d::none);
-    if (h < 0.0 || h > 1.0) {
-      FileLocation where;
-      where.line = line;
-      where.entry = "metadata key 'humidity'";
-      throw ParseError(file, where,
-                       "expected a relative humidity in 0..1 or 0..100 %, found '" + value + "'");
-    }
-    m.humidity = h;
-  } else if (key == "ph") m.ph = q(d::none);
-  else if (key == "ionic_strength") m.ionic_strength_mol_per_m3 = q(d::concentration, "M");
-  else if (key == "probe") m.probe = value;
-  else if (key == "sample") m.sample = value;
-  else if (key == "environment") m.environment = value;
-  else if (key == "instrument") m.instrument = value;
-  else if (key == "software") m.software = value;
-  else if (key == "date") m.date = value;
-  else if (key == "time") m.time = value;
-  else if (key == "grid_index" || key == "grid_ix" || key == "grid_iy" || key == "grid_nx" ||
+    m.*(k->member) = v;
+  } else if (const TextKey* t = find_text_key(key)) {
+    m.*(t->member) = value;
+  } else if (key == "grid_index" || key == "grid_ix" || key == "grid_iy" || key == "grid_nx" ||
            key == "grid_ny") {
     // Force-map position, as write_native writes it (round trip).
     const double v = q(d::none);
-    if (!(v >= 0.0) || v > 1e9 || v != std::floor(v)) {
+    if (!is_grid_index(v)) {
       FileLocation where;
       where.line = line;
       where.entry = "metadata key '" + key + "'";
@@ -426,33 +398,19 @@ namespace afm::io {
 void write_native(const ForceCurve& c, std::ostream& out) {
   const Metadata& m = c.meta;
   out << "# afm-curve: 1\n";
-  auto line = [&out](const char* key, const std::string& v) {
+  auto line = [&out](std::string_view key, const std::string& v) {
     if (!v.empty()) out << "# " << key << ": " << v << "\n";
   };
   auto q = [&](const char* key, const std::optional<double>& v, double unit, const char* u) {
     if (v) out << "# " << key << ": " << detail::fmt_num(*v / unit) << " " << u << "\n";
   };
-  q("spring_constant", m.spring_constant_N_per_m, 1.0, "N/m");
-  q("deflection_sensitivity", m.deflection_sensitivity_m_per_V, 1e-9, "nm/V");
-  q("tip_radius", m.tip_radius_m, 1e-9, "nm");
-  q("velocity", m.velocity_m_per_s, 1e-6, "um/s");
-  q("retract_velocity", m.retract_velocity_m_per_s, 1e-6, "um/s");
-  line("probe", m.probe);
-  line("sample", m.sample);
-  line("environment", m.environment);
-  line("instrument", m.instrument);
-  line("software", m.software);
-  line("date", m.date);
-  line("time", m.time);
-  q("hamaker", m.hamaker_J, 1.0, "J");
-  q("cutoff_distance", m.cutoff_distance_m, 1e-9, "nm");
-  q("youngs_modulus", m.youngs_modulus_Pa, 1e9, "GPa");
-  q("poisson_ratio", m.poisson_ratio, 1.0, "");
-  q("probe_youngs_modulus", m.probe_youngs_modulus_Pa, 1e9, "GPa");
-  q("probe_poisson_ratio", m.probe_poisson_ratio, 1.0, "");
-  q("humidity", m.humidity, 1.0, "");
-  q("ph", m.ph, 1.0, "");
-  q("ionic_strength", m.ionic_strength_mol_per_m3, 1000.0, "M");
+  // The numeric keys, from the table the readers share (io/metadata_keys.hpp).
+  for (std::size_t i = 0; i < detail::kWrittenQuantityKeys; ++i) {
+    const auto& k = detail::qk::kQuantityKeys[i];
+    if (const auto& v = m.*(k.member))
+      out << "# " << k.key << ": " << detail::fmt_num(*v / k.native_unit) << " " << k.native_unit_text << "\n";
+  }
+  for (const auto& k : detail::kTextKeys) line(k.key, m.*(k.member));
   if (!m.format.empty() && m.format != "native") line("source_format", m.format);
   if (!m.source_file.empty() && m.format != "native") line("source_file", m.source_file);
   if (m.grid) {
@@ -465,7 +423,7 @@ void write_native(const ForceCurve& c, std::ostream& out) {
     q("position_y", m.grid->y_m, 1e-6, "um");
   }
   for (const auto& [k, v] : m.extra) {
-    if (k.find(':') == std::string::npos && v.find('\n') == std::string::npos) line(k.c_str(), v);
+    if (k.find(':') == std::string::npos && v.find('\n') == std::string::npos) line(k, v);
   }
   if (c.segments.empty()) throw InvalidArgument("write_native: the curve has no segments");
   const DeflectionUnit du = c.segments.front().deflection_unit;
