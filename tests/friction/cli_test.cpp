@@ -231,3 +231,23 @@ TEST(FrictionCli, WedgeReportsCalibrationUncertainty) {
   EXPECT_NE(r.out.find("lateral calibration alpha = 35 +- "), std::string::npos) << r.out;
   EXPECT_NE(r.out.find("alpha budget: W_slope"), std::string::npos) << r.out;
 }
+
+TEST(FrictionCli, PlotFrictionTakesTheSameFitFlags) {
+  // `afm plot friction` adds and reads the set-point and load flags through the same code
+  // as `afm friction setpoint|load` (tools/afm/friction_cli.hpp): same errors, same flags.
+  const std::string f = data("pc_pc_dry_air.csv");
+  const auto dir = afm::test::temp_dir("friction_plot_flags");
+  const std::string svg = "'" + (dir / "x.svg").string() + "'";
+  const auto a = afm::test::run_afm("friction setpoint " + f + " --linear-range 1,0");
+  const auto b = afm::test::run_afm("plot friction " + f + " --linear-range 1,0 -o " + svg);
+  EXPECT_EQ(a.exit_code, 1);
+  EXPECT_EQ(b.exit_code, 1);
+  EXPECT_FALSE(a.err.empty());
+  EXPECT_EQ(a.err, b.err);
+  // The geometry overrides (once only `afm friction setpoint`'s) now reach the plot too.
+  const auto c = afm::test::run_afm("plot friction " + f + " --cantilever-length 210um --cantilever-angle-u95 1deg -o " + svg);
+  EXPECT_EQ(c.exit_code, 0) << c.err;
+  const auto d = afm::test::run_afm("friction setpoint " + f + " --pulloff 1nN");  // a load flag: not here
+  EXPECT_EQ(d.exit_code, 1);
+  std::filesystem::remove_all(dir);
+}

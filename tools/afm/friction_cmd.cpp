@@ -15,6 +15,7 @@
 #include "afm/units.hpp"
 #include "cli_common.hpp"
 #include "commands.hpp"
+#include "friction_cli.hpp"
 
 namespace afm::cli {
 
@@ -25,63 +26,19 @@ namespace ud = afm::units::dim;
 
 constexpr units::Dimension kForcePerVolt{{-1, 0, 1, 1, 0, 0}};  // N/V
 
-std::optional<double> quantity_opt(const std::string& text, const units::Dimension& d, const char* flag,
-                                   std::string_view def = {}) {
-  if (text.empty()) return std::nullopt;
-  return units::parse_quantity(text, d, flag, def);
-}
-
-std::pair<double, double> parse_range(const std::string& text, const char* flag) {
-  const auto comma = text.find(',');
-  if (comma == std::string::npos) {
-    throw InvalidArgument(std::string(flag) + ": expected lo,hi (e.g. 0.1,1.0), found '" + text + "'");
-  }
-  return {units::parse_number(text.substr(0, comma), flag), units::parse_number(text.substr(comma + 1), flag)};
-}
-
-std::vector<std::string> split_list(const std::string& s) {
-  std::vector<std::string> out;
-  std::string cur;
-  for (char c : s) {
-    if (c == ',') {
-      if (!cur.empty()) out.push_back(cur);
-      cur.clear();
-    } else if (c != ' ') {
-      cur += c;
-    }
-  }
-  if (!cur.empty()) out.push_back(cur);
-  return out;
-}
+using friction_cli::parse_range;
+using friction_cli::quantity_opt;
+using friction_cli::split_list;
 
 nlohmann::json num(double v) { return std::isfinite(v) ? nlohmann::json(v) : nlohmann::json(nullptr); }
 
 // ---------------------------------------------------------------------------------------
 // setpoint
 
-struct SetpointCmd {
+struct SetpointCmd : friction_cli::SetpointFlags {
   std::vector<std::string> files;
   bool json = false;
-  std::string linear_range, columns;
-  double alpha = 0.01;
-  std::string k, k_u, zs, zs_u, Lc, Lc_u, ht, ht_u, th, th_u;
   bool groups = false;
-
-  fr::SetpointReadOptions read_options() const {
-    fr::SetpointReadOptions r;
-    r.columns = columns;
-    r.spring_constant_N_per_m = quantity_opt(k, ud::stiffness, "--spring-constant");
-    r.spring_constant_u95_N_per_m = quantity_opt(k_u, ud::stiffness, "--spring-constant-u95");
-    r.z_sensitivity_m_per_V = quantity_opt(zs, ud::sensitivity, "--z-sensitivity");
-    r.z_sensitivity_u95_m_per_V = quantity_opt(zs_u, ud::sensitivity, "--z-sensitivity-u95");
-    r.cantilever_length_m = quantity_opt(Lc, ud::length, "--cantilever-length");
-    r.cantilever_length_u95_m = quantity_opt(Lc_u, ud::length, "--cantilever-length-u95");
-    r.tip_height_m = quantity_opt(ht, ud::length, "--tip-height");
-    r.tip_height_u95_m = quantity_opt(ht_u, ud::length, "--tip-height-u95");
-    r.cantilever_angle_rad = quantity_opt(th, ud::angle, "--cantilever-angle", "deg");
-    r.cantilever_angle_u95_rad = quantity_opt(th_u, ud::angle, "--cantilever-angle-u95", "deg");
-    return r;
-  }
 };
 
 nlohmann::json setpoint_json(const std::string& file, const fr::SetpointSeries& s, const fr::SetpointResult& r) {
@@ -153,10 +110,7 @@ void print_setpoint(const std::string& file, const fr::SetpointSeries& s, const 
 }
 
 int run_setpoint(const SetpointCmd& o) {
-  fr::SetpointOptions so;
-  if (!o.linear_range.empty()) so.linear_range = parse_range(o.linear_range, "--linear-range");
-  so.lack_of_fit_alpha = o.alpha;
-  so.validate();
+  const fr::SetpointOptions so = o.fit_options();
   const auto ro = o.read_options();
   // Flag values are usage errors (exit 1), checked once before any file is read.
   if (ro.spring_constant_N_per_m && !(*ro.spring_constant_N_per_m > 0.0))
@@ -384,20 +338,13 @@ int run_wedge(const WedgeCmd& o) {
 // ---------------------------------------------------------------------------------------
 // load
 
-struct LoadCmd {
-  std::string file, models, pulloff, pulloff_u95, tip_radius, modulus;
+struct LoadCmd : friction_cli::LoadFlags {
+  std::string file, tip_radius, modulus;
   bool json = false;
 };
 
 int run_load(const LoadCmd& o) {
-  fr::LoadFitOptions fo;
-  if (!o.models.empty()) {
-    fo.models.clear();
-    for (const auto& m : split_list(o.models)) fo.models.push_back(fr::parse_load_model(m));
-  }
-  fo.pulloff_N = quantity_opt(o.pulloff, ud::force, "--pulloff");
-  if (fo.pulloff_N) *fo.pulloff_N = std::fabs(*fo.pulloff_N);
-  fo.pulloff_u95_N = quantity_opt(o.pulloff_u95, ud::force, "--pulloff-u95").value_or(0.0);
+  fr::LoadFitOptions fo = o.fit_options();
   fo.tip_radius_m = quantity_opt(o.tip_radius, ud::length, "--tip-radius");
   fo.reduced_modulus_Pa = quantity_opt(o.modulus, ud::pressure, "--reduced-modulus");
   fo.validate();
@@ -666,21 +613,6 @@ int run_generate(const GenerateCmd& o) {
   return kOk;
 }
 
-void add_setpoint_overrides(CLI::App* sub, SetpointCmd& o) {
-  sub->add_option("--columns", o.columns, "Column mapping for other layouts: name:quantity:unit,... "
-                                          "(quantities setpoint, H0, dH1, dH2, dH_sum)");
-  sub->add_option("--spring-constant", o.k, "Spring constant with unit (overrides the file), e.g. 0.31N/m");
-  sub->add_option("--spring-constant-u95", o.k_u, "Its 95 % uncertainty");
-  sub->add_option("--z-sensitivity", o.zs, "z sensitivity for volt columns, e.g. 18.5nm/V");
-  sub->add_option("--z-sensitivity-u95", o.zs_u, "Its 95 % uncertainty");
-  sub->add_option("--cantilever-length", o.Lc, "Tip-to-root length Lc, e.g. 200um");
-  sub->add_option("--cantilever-length-u95", o.Lc_u, "Its 95 % uncertainty");
-  sub->add_option("--tip-height", o.ht, "Tip height h_t, e.g. 12um");
-  sub->add_option("--tip-height-u95", o.ht_u, "Its 95 % uncertainty");
-  sub->add_option("--cantilever-angle", o.th, "Cantilever angle theta (deg when no unit), e.g. 12deg");
-  sub->add_option("--cantilever-angle-u95", o.th_u, "Its 95 % uncertainty");
-}
-
 }  // namespace
 
 void setup_friction(CLI::App& app) {
@@ -693,10 +625,8 @@ void setup_friction(CLI::App& app) {
     auto* sub = fr_app->add_subcommand("setpoint", "mu from Ruan-Bhushan set-point series (thesis eq. 3.11)");
     sub->add_option("files", o->files, "Set-point series (# afm-friction-setpoint: 1)")->required();
     sub->add_flag("--json", o->json, "JSON output (one object per file; {results, errors} for several)");
-    sub->add_option("--linear-range", o->linear_range, "Use the set-points in lo,hi (set-point unit) instead of the automatic search");
-    sub->add_option("--alpha", o->alpha, "Significance level of the end-point linearity test (default 0.01)");
     sub->add_flag("--groups", o->groups, "Text output: list every set-point and the uncertainty budget");
-    add_setpoint_overrides(sub, *o);
+    friction_cli::add_setpoint_flags(sub, *o);
     sub->footer(kExitCodesHelp);
     set_action(sub, [o] { return run_setpoint(*o); });
   }
@@ -733,9 +663,7 @@ void setup_friction(CLI::App& app) {
     auto o = std::make_shared<LoadCmd>();
     auto* sub = fr_app->add_subcommand("load", "Friction vs load fits: Amontons, DMT, JKR, COS; AIC/BIC");
     sub->add_option("file", o->file, "Table with load_<unit>, friction_<unit> columns")->required();
-    sub->add_option("--models", o->models, "Models to fit (default amontons,dmt,jkr,cos)");
-    sub->add_option("--pulloff", o->pulloff, "Measured pull-off force to compare with the fitted offset, e.g. 10nN");
-    sub->add_option("--pulloff-u95", o->pulloff_u95, "Its 95 % uncertainty");
+    friction_cli::add_load_flags(sub, *o);
     sub->add_option("--tip-radius", o->tip_radius, "Tip radius (with --reduced-modulus: shear strength tau)");
     sub->add_option("--reduced-modulus", o->modulus, "Reduced modulus E*, e.g. 50GPa");
     sub->add_flag("--json", o->json, "JSON output");

@@ -18,6 +18,7 @@
 #include "afm/units.hpp"
 #include "cli_common.hpp"
 #include "commands.hpp"
+#include "friction_cli.hpp"
 
 namespace afm::cli {
 
@@ -52,47 +53,28 @@ std::vector<std::string> comma_list(const std::string& s) {
 
 // ------------------------------------------------------------------------ friction
 
+// The fit flags are `afm friction setpoint`'s and `afm friction load`'s (friction_cli.hpp).
 struct FrictionPlotOptions {
   std::string series, load, output;
   Size size;
-  std::string linear_range, columns, spring_constant, z_sensitivity;
-  double alpha = 0.01;
-  std::string models, mark, pulloff, pulloff_u95;
+  friction_cli::SetpointFlags setpoint;
+  friction_cli::LoadFlags load_fit;
+  std::string mark;
 };
 
 int run_plot_friction(const FrictionPlotOptions& o) {
   if (o.series.empty() == o.load.empty())
     throw InvalidArgument("plot friction: give either a set-point series file or --load LOAD.csv");
   if (!o.load.empty()) {
-    friction::LoadFitOptions fo;
-    if (!o.models.empty()) {
-      fo.models.clear();
-      for (const auto& m : comma_list(o.models)) fo.models.push_back(friction::parse_load_model(m));
-    }
+    friction::LoadFitOptions fo = o.load_fit.fit_options();
     if (!o.mark.empty()) friction::parse_load_model(o.mark);  // a usage error for unknown names
-    if (!o.pulloff.empty()) fo.pulloff_N = std::fabs(units::parse_quantity(o.pulloff, ud::force, "--pulloff"));
-    if (!o.pulloff_u95.empty()) fo.pulloff_u95_N = units::parse_quantity(o.pulloff_u95, ud::force, "--pulloff-u95");
     fo.validate();
     const auto data = friction::read_load_series(o.load);
     const auto a = friction::fit_load_dependence(data, fo);
     plot::render(figures::friction_load(data, a, o.mark), o.output, o.size.with_defaults(900, 600));
   } else {
-    friction::SetpointOptions so;
-    if (!o.linear_range.empty()) {
-      const auto v = comma_list(o.linear_range);
-      if (v.size() != 2)
-        throw InvalidArgument("--linear-range: expected lo,hi (e.g. 0.1,1.0), found '" + o.linear_range + "'");
-      so.linear_range = std::make_pair(units::parse_number(v[0], "--linear-range"),
-                                       units::parse_number(v[1], "--linear-range"));
-    }
-    so.lack_of_fit_alpha = o.alpha;
-    so.validate();
-    friction::SetpointReadOptions ro;
-    ro.columns = o.columns;
-    if (!o.spring_constant.empty())
-      ro.spring_constant_N_per_m = units::parse_quantity(o.spring_constant, ud::stiffness, "--spring-constant");
-    if (!o.z_sensitivity.empty())
-      ro.z_sensitivity_m_per_V = units::parse_quantity(o.z_sensitivity, ud::sensitivity, "--z-sensitivity");
+    const friction::SetpointOptions so = o.setpoint.fit_options();
+    const friction::SetpointReadOptions ro = o.setpoint.read_options();
     const auto s = friction::read_setpoint_series(o.series, ro);
     const auto r = friction::analyze_setpoints(s, so);
     plot::render(figures::friction_setpoint(s, r), o.output, o.size.with_defaults(1200, 520));
@@ -194,15 +176,9 @@ void add_plot_model_subcommands(CLI::App& plot) {
     sub->add_option("series", o->series, "Set-point series (# afm-friction-setpoint: 1), as `afm friction setpoint`");
     sub->add_option("--load", o->load, "Friction-vs-load table (load_<unit>, friction_<unit>), as `afm friction load`");
     add_output(sub, o->output, o->size);
-    sub->add_option("--linear-range", o->linear_range, "Set-points lo,hi to use instead of the automatic search");
-    sub->add_option("--alpha", o->alpha, "Significance level of the end-point linearity test (default 0.01)");
-    sub->add_option("--columns", o->columns, "Column mapping for other layouts (as `afm friction setpoint`)");
-    sub->add_option("--spring-constant", o->spring_constant, "Spring constant with unit (overrides the file)");
-    sub->add_option("--z-sensitivity", o->z_sensitivity, "z sensitivity for volt columns, e.g. 18.5nm/V");
-    sub->add_option("--models,--model", o->models, "Load models to fit (default amontons,dmt,jkr,cos)");
+    friction_cli::add_setpoint_flags(sub, o->setpoint);  // set-point series
+    friction_cli::add_load_flags(sub, o->load_fit);      // --load
     sub->add_option("--mark", o->mark, "Model drawn as the chosen one (default: lowest AIC)");
-    sub->add_option("--pulloff", o->pulloff, "Measured pull-off force, e.g. 10nN (load fits)");
-    sub->add_option("--pulloff-u95", o->pulloff_u95, "Its 95 % uncertainty");
     sub->footer(kExitCodesHelp);
     set_action(sub, [o] { return run_plot_friction(*o); });
   }
