@@ -93,6 +93,7 @@ struct Prepared {
   const ForceCurve* src = nullptr;
   sim::SimulationParameters base;
   std::vector<double> z, d;        // measured, approach then retract (metres)
+  std::vector<double> t;           // measured time (s) of each sample, for the drift
   std::vector<Region> region;
   std::vector<char> at_jump;       // sample next to a measured jump (snap-in, snap-off)
   std::size_t n_app = 0;
@@ -221,18 +222,37 @@ struct Evaluator {
   const std::vector<Prepared>* curves = nullptr;
   std::size_t* simulations = nullptr;
 
-  // Model deflection on the measured grid (metres), before shift/offset are applied
-  // through `shift_m` and `offset_m`.
-  sim::SimulationResult simulate(const Model& m, std::size_t c) const {
+  // The model curve of one evaluation: the simulated physical deflection (in the model's
+  // z frame, before shift/offset) and the measurement artefacts, which are added on the
+  // measured grid (measured z and time), not simulated: a baseline slope or drift then
+  // does not depend on the piezo shift nor on the model's z range and time axis, so the
+  // model range can extend beyond the measured one (Run::artefact).
+  struct Run : sim::SimulationResult {
+    double slope = 0.0;         // virtual deflection, per measured z
+    double rate_m_per_s = 0.0;  // deflection drift, per measured time
+    double artefact(const Prepared& p, std::size_t i) const { return slope * p.z[i] + rate_m_per_s * p.t[i]; }
+  };
+
+  Run simulate(const Model& m, std::size_t c) const {
     const Prepared& p = (*curves)[c];
     sim::SimulationParameters sp = p.base;
     if (m.fit_hamaker) sp.hamaker_J = std::pow(10.0, m.log10_hamaker);
-    const auto eff = effects_of(m, p);
+    Run run;
+    std::vector<sim::Effect> physical;
+    for (const auto& e : effects_of(m, p)) {
+      if (const auto* v = std::get_if<sim::VirtualDeflection>(&e); v != nullptr && v->amplitude_m == 0.0)
+        run.slope += v->slope;
+      else if (const auto* t = std::get_if<sim::ThermalDrift>(&e); t != nullptr && t->gap_rate_m_per_s == 0.0)
+        run.rate_m_per_s += t->deflection_rate_m_per_s;
+      else
+        physical.push_back(e);
+    }
     // The simulator picks a retract long enough for its own pull-off (so a model that
     // adheres longer than the measurement still separates); it goes at least as far back
     // as the measurement (base.min_retract_beyond_m), in one simulation.
     ++*simulations;
-    return sim::simulate(sp, eff);
+    static_cast<sim::SimulationResult&>(run) = sim::simulate(sp, physical);
+    return run;
   }
 
   // Model deflection and slope at measured z (model frame z - shift).
@@ -258,7 +278,7 @@ struct Evaluator {
   // Aligns the model to curve c: piezo shift and deflection offset by Gauss-Newton on the
   // approach far field and the contact region (the samples whose model slope is not a
   // jump), so that "baselines and contact points" coincide. Needs no new simulation.
-  std::array<double, 2> align(std::size_t c, const sim::SimulationResult& r) const {
+  std::array<double, 2> align(std::size_t c, const Run& r) const {
     const Prepared& p = (*curves)[c];
     const Segment* app = r.curve.find(SegmentKind::approach);
     const Segment* ret = r.curve.find(SegmentKind::retract);
@@ -274,7 +294,7 @@ struct Evaluator {
         double v, g;
         sample(approach ? *app : *ret, p.z[i] - shift, approach, v, g);
         if (std::fabs(g) > 3.0) continue;  // a jump of the model: not a slope
-        const double res = p.d[i] - (v + offset);
+        const double res = p.d[i] - (v + offset + r.artefact(p, i));
         // d res / d shift = g, d res / d offset = -1
         a11 += g * g;
         a12 += -g;
@@ -301,7 +321,7 @@ struct Evaluator {
   }
 
   // Model deflection at the measured samples (metres), aligned.
-  std::vector<double> model_on_grid(std::size_t c, const sim::SimulationResult& r,
+  std::vector<double> model_on_grid(std::size_t c, const Run& r,
                                     std::array<double, 2>* alignment = nullptr,
                                     std::vector<char>* usable = nullptr,
                                     const Model* explicit_alignment = nullptr) const {
@@ -320,7 +340,7 @@ struct Evaluator {
       const bool approach = i < p.n_app;
       double v, g;
       sample(approach ? *app : *ret, p.z[i] - al[0], approach, v, g);
-      out[i] = v + al[1];
+      out[i] = v + al[1] + r.artefact(p, i);
       // Straddling a jump of the model (slope steeper than any branch) or of the data.
       if (usable != nullptr && (std::fabs(g) > 3.0 || p.at_jump[i])) (*usable)[i] = 0;
     }
@@ -745,6 +765,24 @@ Prepared prepare(const ForceCurve& c, const Options& o) {
   p.z.insert(p.z.end(), sr.z_m.begin(), sr.z_m.end());
   p.d = da;
   p.d.insert(p.d.end(), dr.begin(), dr.end());
+  // Time of each sample (the drift is linear in it): the file's time channel when both
+  // segments have one and it runs forward over the whole curve, else piezo travel over
+  // speed (the simulator's own clock, no dwell). Its origin is immaterial (the offset).
+  {
+    const double v_app = c.meta.velocity_m_per_s.value_or(1e-6);
+    const double v_ret = c.meta.retract_velocity_m_per_s.value_or(v_app);
+    bool from_file = sa.time_s.size() == sa.size() && sr.time_s.size() == sr.size();
+    if (from_file) {
+      p.t = sa.time_s;
+      p.t.insert(p.t.end(), sr.time_s.begin(), sr.time_s.end());
+      for (std::size_t i = 1; i < p.t.size() && from_file; ++i) from_file = std::isfinite(p.t[i]) && p.t[i] >= p.t[i - 1];
+    }
+    if (!from_file) {
+      p.t.assign(p.z.size(), 0.0);
+      for (std::size_t i = 1; i < p.z.size(); ++i)
+        p.t[i] = p.t[i - 1] + std::fabs(p.z[i] - p.z[i - 1]) / (i < p.n_app ? v_app : v_ret);
+    }
+  }
   // Regions from the measured curve's own analysis.
   const std::size_t so = an.snap_off_index.value_or(sr.size() / 2);
   p.region.resize(p.z.size());
@@ -798,16 +836,22 @@ Prepared prepare(const ForceCurve& c, const Options& o) {
   b.cutoff_distance_m = c.meta.cutoff_distance_m.value_or(forces::kDefaultCutoff_m);
   b.speed_m_per_s = c.meta.velocity_m_per_s.value_or(1e-6);
   if (c.meta.retract_velocity_m_per_s) b.retract_speed_m_per_s = *c.meta.retract_velocity_m_per_s;
-  // The model covers the measured z range exactly, so its time axis (drift) matches.
-  const double margin = 0.0;
+  // The model covers the measured z range with a margin at both ends: the fitted piezo
+  // shift moves the measured range in the model's frame, by several nm when a soft
+  // contact puts the detected contact point past the undeflected one (the indentation at
+  // snap-in). Without the margin the deepest contact samples fell beyond the model's
+  // range and met a flat model value, which biased the shift, the offset and E*. The
+  // drift and the baseline slope are added on the measured grid (Evaluator::Run), so the
+  // longer model time axis does not matter.
+  const double margin = 5e-9;
   const double z_lo_app = *std::min_element(sa.z_m.begin(), sa.z_m.end());
   const double z_hi = std::max(*std::max_element(sa.z_m.begin(), sa.z_m.end()),
                                *std::max_element(sr.z_m.begin(), sr.z_m.end()));
   const double z_lo_ret = *std::min_element(sr.z_m.begin(), sr.z_m.end());
   b.start_gap_m = std::max(1e-9, p.z_contact - z_lo_app) + margin;
-  b.press_travel_m = std::max(1e-9, z_hi - p.z_contact) + margin;
+  b.press_travel_m = std::max(1e-9, z_hi - p.z_contact) * 1.25 + 2.0 * margin;
   b.retract_beyond_m.reset();
-  p.model_z_min_m = b.start_gap_m - (p.z_contact - z_lo_ret) - 1e-9;
+  p.model_z_min_m = b.start_gap_m - (p.z_contact - z_lo_ret) - margin;
   b.min_retract_beyond_m = std::max(0.0, -p.model_z_min_m);
   b.points = std::clamp<std::size_t>(o.model_points, 200, 20000);
   b.noise_m = 0.0;
