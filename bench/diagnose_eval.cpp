@@ -13,6 +13,7 @@
 // printed with its ratio to one base-model simulation measured in the same run.
 #include <algorithm>
 #include <chrono>
+#include <cmath>
 #include <ctime>
 #include <cstdlib>
 #include <map>
@@ -44,6 +45,8 @@ double base_simulation_s() {
 
 struct Tally {
   std::size_t n = 0, first = 0, interval = 0, shrink = 0, exact = 0;
+  std::size_t sys_shrink = 0, extra = 0, with_value = 0;
+  double shrink_sum = 0.0, sys_shrink_sum = 0.0, bias_sum = 0.0, abs_bias_sum = 0.0;
   double wall = 0.0, wall_max = 0.0;  // CPU seconds of the diagnoses
 };
 
@@ -87,13 +90,22 @@ int main(int argc, char** argv) {
     t.interval += o.in_interval;
     t.shrink += o.shrink70;
     t.exact += o.exact;
+    t.sys_shrink += o.sys_shrink70;
+    t.extra += o.extra;
+    t.shrink_sum += o.shrink_pct;
+    t.sys_shrink_sum += o.sys_shrink_pct;
+    if (o.has_value) {
+      ++t.with_value;
+      t.bias_sum += o.rel_bias;
+      t.abs_bias_sum += std::fabs(o.rel_bias);
+    }
     t.wall += o.cpu_s;
     t.wall_max = std::max(t.wall_max, o.cpu_s);
     std::string named;
     for (const auto& e : o.named) named += (named.empty() ? "" : ",") + e;
     const std::string line = fmt::format(
-        "{:<19} {:<70} named [{}] {}{}{} shrink {:.0f} % value {:.4g} [{:.4g}, {:.4g}] {:.2f} s{}", c.group, c.label,
-        named, o.named_first ? "" : "MISS ", o.in_interval ? "" : "OUT ", o.shrink70 ? "" : "LOW ", o.shrink_pct,
+        "{:<19} {:<70} named [{}] {}{}{} shrink {:.0f} % (systematic {:.0f} %) value {:.4g} [{:.4g}, {:.4g}] {:.2f} s{}", c.group, c.label,
+        named, o.named_first ? "" : "MISS ", o.in_interval ? "" : "OUT ", o.shrink70 ? "" : "LOW ", o.shrink_pct, o.sys_shrink_pct,
         o.value, o.low95, o.high95, o.cpu_s, o.error.empty() ? "" : " error: " + o.error);
     if (verbose) fmt::print("{}\n", line);
     if (!o.named_first || !o.in_interval || !o.shrink70 || !o.error.empty())
@@ -122,6 +134,35 @@ int main(int argc, char** argv) {
     wall_max = std::max(wall_max, t.wall_max);
     n_all += t.n;
   }
+  // Parameter recovery and gap shrink in detail: coverage = fraction of the cases whose
+  // 95 % interval holds the true value; bias = mean (value / truth - 1) of the checked
+  // parameter (and its mean absolute value); the gap shrink of the RMS gap and of the
+  // systematic gap (noise floor taken out: sqrt(max(0, gap^2 - noise^2))).
+  fmt::print("\n{:<19} {:>4} {:>10} {:>11} {:>11} {:>11} {:>11} {:>11} {:>11} {:>7}\n", "group", "n", "coverage",
+             "mean bias", "mean |bias|", "shrink", ">=70 %", "sys shrink", "sys >=70 %", "extra");
+  std::size_t extra_all = 0, shrink_n = 0, shrink_ok = 0, sys_ok = 0;
+  for (const auto& g : order) {
+    const Tally& t = by_group[g];
+    const bool single = g != "control" && g != "pair";
+    const double nv = t.with_value ? double(t.with_value) : 1.0;
+    fmt::print("{:<19} {:>4} {:>10} {:>11} {:>11} {:>11} {:>11} {:>11} {:>11} {:>7}\n", g, t.n,
+               single ? fmt::format("{:.0f} %", 100.0 * double(t.interval) / double(t.n)) : "-",
+               single ? fmt::format("{:+.2f} %", 100.0 * t.bias_sum / nv) : "-",
+               single ? fmt::format("{:.2f} %", 100.0 * t.abs_bias_sum / nv) : "-",
+               g == "control" ? std::string("-") : fmt::format("{:.0f} %", t.shrink_sum / double(t.n)),
+               g == "control" ? std::string("-") : fmt::format("{}/{}", t.shrink, t.n),
+               g == "control" ? std::string("-") : fmt::format("{:.0f} %", t.sys_shrink_sum / double(t.n)),
+               g == "control" ? std::string("-") : fmt::format("{}/{}", t.sys_shrink, t.n), t.extra);
+    extra_all += t.extra;
+    if (g != "control") {
+      shrink_n += t.n;
+      shrink_ok += t.shrink;
+      sys_ok += t.sys_shrink;
+    }
+  }
+  fmt::print("extra effects named (beyond the hidden ones, controls included): {}\n", extra_all);
+  fmt::print("gap shrink >= 70 %: {}/{} cases on the RMS gap, {}/{} on the systematic gap (noise floor taken out)\n",
+             shrink_ok, shrink_n, sys_ok, shrink_n);
   const Tally ctl = by_group.count("control") ? by_group["control"] : Tally{};
   const double rate = n_eff ? 100.0 * double(first_eff) / double(n_eff) : 0.0;
   fmt::print("\ndetection rate (singles: named first; pairs: both named): {}/{} = {:.1f} % (target >= 90 %)\n",

@@ -74,6 +74,10 @@ nlohmann::json result_json(const diagnose::Result& r, const std::string& file) {
   j["gap_final_nN"] = r.final.rms_nN;
   j["pulloff_error_final_pct"] = r.final.pulloff_error_pct;
   j["missing_effects"] = r.missing_effects;
+  // The noise floor and the gaps without it (sqrt(max(0, gap^2 - noise^2))).
+  j["noise_nN"] = r.noise_nN;
+  j["systematic_gap_initial_nN"] = diagnose::systematic_gap_nN(r.initial.rms_nN, r.noise_nN);
+  j["systematic_gap_final_nN"] = diagnose::systematic_gap_nN(r.final.rms_nN, r.noise_nN);
   j["notes"] = r.notes;
   j["simulations"] = r.simulations;
   j["wall_s"] = r.wall_s;
@@ -102,6 +106,8 @@ void print_text(const diagnose::Result& r, const std::string& file) {
     fmt::print("  missing effects: {}\n", list);
   }
   fmt::print("  final gap: {:.4g} nN RMS ({} simulations, {:.2f} s)\n", r.final.rms_nN, r.simulations, r.wall_s);
+  fmt::print("  noise floor: {:.4g} nN RMS; systematic gap (noise taken out) {:.4g} -> {:.4g} nN\n", r.noise_nN,
+             diagnose::systematic_gap_nN(r.initial.rms_nN, r.noise_nN), diagnose::systematic_gap_nN(r.final.rms_nN, r.noise_nN));
   for (const auto& n : r.notes) fmt::print("  note: {}\n", n);
 }
 

@@ -92,11 +92,18 @@ struct Result {
   std::map<std::string, double> nuisance;    ///< fitted shift/offset (first curve), hamaker
   std::size_t simulations = 0;
   double wall_s = 0.0;
+  /// Noise of the force residual (nN rms per sample, the deflection noise from the
+  /// curve's second differences times k): the floor no model removes.
+  double noise_nN = 0.0;
   /// Measured curve (first of the batch, deflection in metres) and the model curve of
   /// each stage (0 = base, i = after step i), both on the measured z grid, for figures.
   ForceCurve measured;
   std::vector<ForceCurve> models;
 };
+
+/// The systematic part of a gap: sqrt(max(0, gap^2 - noise^2)), the RMS residual left
+/// once the noise floor (Result::noise_nN) is taken out (white noise adds in quadrature).
+double systematic_gap_nN(double gap_nN, double noise_nN);
 
 /// Diagnoses one measured curve. Needs k, R and (unless fit_hamaker) the hamaker key in
 /// the metadata; throws MissingMetadata naming the key otherwise.

@@ -61,6 +61,10 @@ void Options::validate() const {
   if (model_points < 200) throw InvalidArgument("diagnose::Options::model_points must be >= 200");
 }
 
+double systematic_gap_nN(double gap_nN, double noise_nN) {
+  return std::sqrt(std::max(0.0, gap_nN * gap_nN - noise_nN * noise_nN));
+}
+
 namespace {
 
 bool is_liquid(const Metadata& m) {
@@ -861,6 +865,54 @@ Prepared prepare(const ForceCurve& c, const Options& o) {
   return p;
 }
 
+// Best point of a coarse grid over the parameters of term `ti` of `m` (the rest held):
+// grid_points per parameter (half as many per parameter for two), plus the no-effect value
+// of a linear parameter (0: no slope, no drift; so the grid's best is never worse than the
+// model without the term) and, for the double layer, the Debye length of a known ionic
+// strength (0.304 nm / sqrt(I[M])). Returns the point and its RSS (inf: all rejected).
+std::pair<std::vector<double>, double> grid_best(const Evaluator& ev, Model m, std::size_t ti, const Options& o,
+                                                 const Metadata& meta) {
+  const CandidateDef* d = m.terms[ti].def;
+  const std::size_t np = d->params.size();
+  const std::size_t per_dim = np == 1 ? o.grid_points : std::max<std::size_t>(4, o.grid_points / 2);
+  std::vector<double> best_u(np);
+  double best_rss = std::numeric_limits<double>::infinity();
+  auto try_point = [&](const std::vector<double>& u) {
+    m.terms[ti].u = u;
+    double r = std::numeric_limits<double>::infinity();
+    try {
+      r = ev.rss(m);
+    } catch (const Error&) {
+    }
+    if (r < best_rss) {
+      best_rss = r;
+      best_u = u;
+    }
+  };
+  if (d->name == "double_layer" && meta.ionic_strength_mol_per_m3) {
+    const double debye = forces::debye_length_m(*meta.ionic_strength_mol_per_m3 / 1000.0);
+    if (debye > d->params[0].lo && debye < d->params[0].hi)
+      for (std::size_t g = 0; g < per_dim; ++g) {
+        const double lo = lower_internal(d->params[1]), hi = upper_internal(d->params[1]);
+        try_point({to_internal(d->params[0], debye), lo + (hi - lo) * (static_cast<double>(g) + 0.5) / static_cast<double>(per_dim)});
+      }
+  }
+  if (np == 1 && !d->params[0].log && d->params[0].lo < 0.0 && d->params[0].hi > 0.0) try_point({0.0});
+  std::vector<std::size_t> idx(np, 0);
+  while (true) {
+    std::vector<double> u(np);
+    for (std::size_t k = 0; k < np; ++k) {
+      const double lo = lower_internal(d->params[k]), hi = upper_internal(d->params[k]);
+      u[k] = lo + (hi - lo) * (static_cast<double>(idx[k]) + 0.5) / static_cast<double>(per_dim);
+    }
+    try_point(u);
+    std::size_t k = 0;
+    while (k < np && ++idx[k] == per_dim) idx[k++] = 0;
+    if (k == np) break;
+  }
+  return {best_u, best_rss};
+}
+
 std::string describe(Region r, double mean_nN, double pulloff_err) {
   const char* sense = mean_nN > 0 ? "above" : "below";
   switch (r) {
@@ -899,6 +951,7 @@ Result diagnose(std::span<const ForceCurve> measured, const Options& options) {
   double noise_nN = 0.0;
   for (const auto& p : curves) noise_nN += (p.noise_m * p.k * 1e9) * (p.noise_m * p.k * 1e9);
   noise_nN = std::sqrt(noise_nN / static_cast<double>(curves.size()));
+  res.noise_nN = noise_nN;
   Evaluator ev{&curves, &res.simulations};
 
   // Candidate list for this environment.
@@ -950,47 +1003,9 @@ Result diagnose(std::span<const ForceCurve> measured, const Options& options) {
     for (const CandidateDef* d : remaining) {
       // Coarse grid over the candidate's parameters (the rest held), then refinement of all.
       Model trial = model;
-      trial.terms.push_back({d, {}});
+      trial.terms.push_back({d, std::vector<double>(d->params.size(), 0.0)});
       const std::size_t np = d->params.size();
-      const std::size_t per_dim = np == 1 ? options.grid_points : std::max<std::size_t>(4, options.grid_points / 2);
-      std::vector<double> best_u(np);
-      double best_rss = std::numeric_limits<double>::infinity();
-      auto try_point = [&](const std::vector<double>& u) {
-        trial.terms.back().u = u;
-        double r = std::numeric_limits<double>::infinity();
-        try {
-          r = ev.rss(trial);
-        } catch (const Error&) {
-        }
-        if (r < best_rss) {
-          best_rss = r;
-          best_u = u;
-        }
-      };
-      // A known ionic strength gives the Debye length to start from (0.304 nm / sqrt(I[M])).
-      if (d->name == "double_layer" && measured.front().meta.ionic_strength_mol_per_m3) {
-        const double debye = forces::debye_length_m(*measured.front().meta.ionic_strength_mol_per_m3 / 1000.0);
-        if (debye > d->params[0].lo && debye < d->params[0].hi)
-          for (std::size_t g = 0; g < per_dim; ++g) {
-            const double lo = lower_internal(d->params[1]), hi = upper_internal(d->params[1]);
-            try_point({to_internal(d->params[0], debye), lo + (hi - lo) * (g + 0.5) / static_cast<double>(per_dim)});
-          }
-      }
-      // The no-effect value of a linear parameter (0: no slope, no drift) is a grid point
-      // too, so the grid's best is never worse than the current model.
-      if (np == 1 && !d->params[0].log && d->params[0].lo < 0.0 && d->params[0].hi > 0.0) try_point({0.0});
-      std::vector<std::size_t> idx(np, 0);
-      while (true) {
-        std::vector<double> u(np);
-        for (std::size_t k = 0; k < np; ++k) {
-          const double lo = lower_internal(d->params[k]), hi = upper_internal(d->params[k]);
-          u[k] = lo + (hi - lo) * (static_cast<double>(idx[k]) + 0.5) / static_cast<double>(per_dim);
-        }
-        try_point(u);
-        std::size_t k = 0;
-        while (k < np && ++idx[k] == per_dim) idx[k++] = 0;
-        if (k == np) break;
-      }
+      auto [best_u, best_rss] = grid_best(ev, trial, trial.terms.size() - 1, options, measured.front().meta);
       Trial t;
       t.effect = d->name;
       if (!std::isfinite(best_rss)) {
@@ -1000,7 +1015,21 @@ Result diagnose(std::span<const ForceCurve> measured, const Options& options) {
       }
       trial.terms.back().u = best_u;
       FitOutcome fit = fit_model(ev, trial, options.max_evaluations * np);
-      const double dbic = bic(fit.rss, n, free_parameters(fit.model, nc)) - bic(current_rss, n, free_parameters(model, nc));
+      // The candidate's own share of the gain: its fit refines the earlier terms too, and
+      // that refit alone (the candidate dropped again) may lower the RSS; the BIC is
+      // compared with the better of the current model and that refit, so a candidate
+      // fitted to no effect (a drag coefficient at its lower bound, a drift of zero) is
+      // not named for the refit of the others.
+      double base_rss = current_rss;
+      if (!model.terms.empty()) {
+        Model without = fit.model;
+        without.terms.pop_back();
+        try {
+          base_rss = std::min(base_rss, ev.rss(without));
+        } catch (const Error&) {
+        }
+      }
+      const double dbic = bic(fit.rss, n, free_parameters(fit.model, nc)) - bic(base_rss, n, free_parameters(model, nc));
       const Gap g = gap_of(ev, fit.model);
       t.delta_bic = dbic;
       t.region_rms_after_nN = g.region_rms_nN[static_cast<std::size_t>(where)];
@@ -1023,6 +1052,37 @@ Result diagnose(std::span<const ForceCurve> measured, const Options& options) {
       }
     res.trials.push_back(trials);
     if (best_def == nullptr) break;
+    // Backfitting (Hastie & Tibshirani 1990 ch. 4): an earlier effect, fitted before this
+    // one was in the model, may sit in a basin where it mimicked this one (a long-range
+    // double layer standing in for a baseline slope), which NM from there does not leave;
+    // the residual it leaves then passes for a further effect. Each earlier term gets its
+    // coarse grid again with the others at the new fit, then all are refined together;
+    // kept when the RSS is lower.
+    for (std::size_t ti = 0; ti + 1 < best_fit.model.terms.size(); ++ti) {
+      Model alt = best_fit.model;
+      auto [u, r] = grid_best(ev, alt, ti, options, measured.front().meta);
+      if (!std::isfinite(r)) continue;
+      alt.terms[ti].u = u;
+      const FitOutcome f = fit_model(ev, alt, options.max_evaluations * u.size());
+      if (f.rss < best_fit.rss) {
+        best_dbic += bic(f.rss, n, free_parameters(f.model, nc)) - bic(best_fit.rss, n, free_parameters(best_fit.model, nc));
+        best_fit.model = f.model;
+        best_fit.rss = f.rss;
+      }
+    }
+    // One more joint refit of all terms before the next step compares candidates with
+    // it: a candidate's fit refines every term, so a current model short of its optimum
+    // lets any candidate lower the BIC by that refit alone (see also `base_rss`).
+    if (best_fit.model.terms.size() >= 2) {
+      std::size_t total = 0;
+      for (const auto& t : best_fit.model.terms) total += t.u.size();
+      const FitOutcome f = fit_model(ev, best_fit.model, options.max_evaluations * total);
+      if (f.rss < best_fit.rss) {
+        best_dbic += bic(f.rss, n, free_parameters(f.model, nc)) - bic(best_fit.rss, n, free_parameters(best_fit.model, nc));
+        best_fit.model = f.model;
+        best_fit.rss = f.rss;
+      }
+    }
     // Polish the winner with Levenberg-Marquardt over its parameters and the alignment
     // together, over the whole curve (jump samples excluded, so the residual is smooth
     // there), for a covariance that carries the correlation with the alignment.
@@ -1051,35 +1111,46 @@ Result diagnose(std::span<const ForceCurve> measured, const Options& options) {
     st.delta_bic = best_dbic;
     st.region = where;
     st.signature = describe(where, mean_where, current_gap.pulloff_error_pct);
-    // The candidate's own parameters are the last term; report them with u95.
-    std::size_t offset = best_fit.model.fit_hamaker ? 1 : 0;
-    for (std::size_t ti = 0; ti + 1 < best_fit.model.terms.size(); ++ti) offset += best_fit.model.terms[ti].u.size();
-    const Term& term = best_fit.model.terms.back();
-    for (std::size_t k = 0; k < term.u.size(); ++k) {
-      const ParamDef& pd = term.def->params[k];
-      Parameter par;
-      par.name = pd.name;
-      par.value = to_physical(pd, term.u[k]);
-      par.lower = pd.lo;
-      par.upper = pd.hi;
-      auto [ulo, uhi] = profile_interval(ev, best_fit.model, offset + k, best_fit.rss, lower_internal(pd),
-                                         upper_internal(pd), n);
-      // Widen to the covariance interval of the joint polish where that is wider (it
-      // carries the correlation with the alignment that the profile holds fixed).
-      const double sd = polished.sd_internal.size() > offset + k ? polished.sd_internal[offset + k]
-                                                                 : std::numeric_limits<double>::quiet_NaN();
-      const double u_best = term.u[k];
-      if (std::isfinite(sd)) {
-        ulo = std::max(lower_internal(pd), std::min(ulo, u_best - 1.96 * sd));
-        uhi = std::min(upper_internal(pd), std::max(uhi, u_best + 1.96 * sd));
+    // Parameters with their 95 % intervals, of every term (the earlier ones were refitted
+    // with this one: their reported values follow the current model).
+    auto report = [&](std::size_t ti) {
+      std::vector<Parameter> out;
+      std::size_t offset = best_fit.model.fit_hamaker ? 1 : 0;
+      for (std::size_t j = 0; j < ti; ++j) offset += best_fit.model.terms[j].u.size();
+      const Term& term = best_fit.model.terms[ti];
+      for (std::size_t k = 0; k < term.u.size(); ++k) {
+        const ParamDef& pd = term.def->params[k];
+        Parameter par;
+        par.name = pd.name;
+        par.value = to_physical(pd, term.u[k]);
+        par.lower = pd.lo;
+        par.upper = pd.hi;
+        auto [ulo, uhi] = profile_interval(ev, best_fit.model, offset + k, best_fit.rss, lower_internal(pd),
+                                           upper_internal(pd), n);
+        // Widen to the covariance interval of the joint polish where that is wider (it
+        // carries the correlation with the alignment that the profile holds fixed).
+        const double sd = polished.sd_internal.size() > offset + k ? polished.sd_internal[offset + k]
+                                                                   : std::numeric_limits<double>::quiet_NaN();
+        const double u_best = term.u[k];
+        if (std::isfinite(sd)) {
+          ulo = std::max(lower_internal(pd), std::min(ulo, u_best - 1.96 * sd));
+          uhi = std::min(upper_internal(pd), std::max(uhi, u_best + 1.96 * sd));
+        }
+        par.low95 = to_physical(pd, ulo);
+        par.high95 = to_physical(pd, uhi);
+        par.u95 = 0.5 * (par.high95 - par.low95);
+        const double span = upper_internal(pd) - lower_internal(pd);
+        par.at_bound = std::fabs(term.u[k] - lower_internal(pd)) < 1e-3 * span ||
+                       std::fabs(term.u[k] - upper_internal(pd)) < 1e-3 * span;
+        out.push_back(par);
       }
-      par.low95 = to_physical(pd, ulo);
-      par.high95 = to_physical(pd, uhi);
-      par.u95 = 0.5 * (par.high95 - par.low95);
-      const double span = upper_internal(pd) - lower_internal(pd);
-      par.at_bound = std::fabs(term.u[k] - lower_internal(pd)) < 1e-3 * span ||
-                     std::fabs(term.u[k] - upper_internal(pd)) < 1e-3 * span;
-      st.parameters.push_back(par);
+      return out;
+    };
+    st.parameters = report(best_fit.model.terms.size() - 1);
+    for (std::size_t ti = 0; ti + 1 < best_fit.model.terms.size(); ++ti) {
+      bool moved = false;
+      for (std::size_t k = 0; k < model.terms[ti].u.size(); ++k) moved = moved || model.terms[ti].u[k] != best_fit.model.terms[ti].u[k];
+      if (moved) res.steps[ti].parameters = report(ti);
     }
     model = best_fit.model;
     current_rss = best_fit.rss;

@@ -38,6 +38,12 @@ struct Outcome {
   bool in_interval = false;     ///< truth inside [low95, high95] of the checked parameter
   bool shrink70 = false;        ///< final gap <= 30 % of the initial one
   double shrink_pct = 0.0;
+  /// The same for the systematic gap (noise floor taken out, systematic_gap_nN).
+  bool sys_shrink70 = false;
+  double sys_shrink_pct = 0.0;
+  std::size_t extra = 0;        ///< effects named beyond the expected ones
+  bool has_value = false;       ///< the checked parameter was reported
+  double rel_bias = 0.0;        ///< value / truth - 1 of the checked parameter
   double value = 0.0, low95 = 0.0, high95 = 0.0;
   std::vector<std::string> named;
   double wall_s = 0.0;
@@ -265,6 +271,8 @@ inline Outcome run(const Case& c, const Options& options = {}) {
     auto named = [&](const std::string& e) {
       return std::find(o.named.begin(), o.named.end(), e) != o.named.end();
     };
+    for (const auto& e : o.named)
+      if (std::find(c.expected.begin(), c.expected.end(), e) == c.expected.end()) ++o.extra;
     if (c.expected.empty()) {
       o.named_first = o.named.empty();
       o.exact = o.named.empty();
@@ -280,6 +288,10 @@ inline Outcome run(const Case& c, const Options& options = {}) {
       o.exact = o.named_first && o.named.size() == c.expected.size();
       o.shrink_pct = res.initial.rms_nN > 0 ? 100.0 * (1.0 - res.final.rms_nN / res.initial.rms_nN) : 0.0;
       o.shrink70 = o.shrink_pct >= 70.0;
+      const double sys0 = systematic_gap_nN(res.initial.rms_nN, res.noise_nN);
+      const double sys1 = systematic_gap_nN(res.final.rms_nN, res.noise_nN);
+      o.sys_shrink_pct = sys0 > 0 ? 100.0 * (1.0 - sys1 / sys0) : 0.0;
+      o.sys_shrink70 = o.sys_shrink_pct >= 70.0;
       o.in_interval = c.parameter.empty();
       for (const auto& s : res.steps)
         if (s.effect == c.expected.front())
@@ -289,6 +301,8 @@ inline Outcome run(const Case& c, const Options& options = {}) {
               o.low95 = p.low95;
               o.high95 = p.high95;
               o.in_interval = c.truth >= p.low95 && c.truth <= p.high95;
+              o.has_value = true;
+              o.rel_bias = p.value / c.truth - 1.0;
             }
     }
   } catch (const std::exception& e) {
