@@ -115,15 +115,29 @@ TEST(Diagnose, ThermalDrift) {
   expect_recovered(param(r.steps.front(), "deflection_rate_m_per_s"), 10e-9, 0.01);
 }
 
+// The true value inside the reported 95 % interval, and the interval not absurdly wide
+// (half-width below `max_half_width` of the value).
+void expect_in_interval(const d::Parameter& p, double truth, double max_half_width) {
+  EXPECT_LE(p.low95, truth) << p.name << " = " << p.value << " [" << p.low95 << ", " << p.high95 << "]";
+  EXPECT_GE(p.high95, truth) << p.name << " = " << p.value << " [" << p.low95 << ", " << p.high95 << "]";
+  EXPECT_LT(p.u95, max_half_width * std::fabs(p.value)) << p.name;
+  EXPECT_GT(p.u95, 0.0) << p.name;
+}
+
 TEST(Diagnose, ContactCompliance) {
-  sim::ContactCompliance c;
-  c.reduced_modulus_Pa = 2e8;
-  auto r = d::diagnose(measured(pc_probe(51), {c}));
-  expect_found_first(r, "contact_compliance");
-  EXPECT_EQ(r.missing_effects.size(), 1u);
-  // Known floor: the model is sampled on its own z grid and interpolated, which biases
-  // E* by up to ~12 % on the strongly curved Hertz branch just after snap-in.
-  expect_recovered(param(r.steps.front(), "reduced_modulus_Pa"), 2e8, 0.15);
+  // 200 MPa and a soft 20 MPa sample (snap-in indents it by ~9 nm: the fitted piezo shift
+  // then moves the measured range well into the model's; E* was 20 % low before the
+  // model covered the range with a margin, and a drift was named after it).
+  for (const auto& [modulus, seed] : {std::pair{2e8, 51u}, std::pair{2e7, 52u}}) {
+    sim::ContactCompliance c;
+    c.reduced_modulus_Pa = modulus;
+    auto r = d::diagnose(measured(pc_probe(seed), {c}));
+    expect_found_first(r, "contact_compliance");
+    EXPECT_EQ(r.missing_effects, std::vector<std::string>{"contact_compliance"}) << modulus;
+    const auto& p = param(r.steps.front(), "reduced_modulus_Pa");
+    expect_in_interval(p, modulus, 0.3);
+    EXPECT_NEAR(p.value, modulus, 0.03 * modulus);
+  }
 }
 
 TEST(Diagnose, WaterCurveNeedsTheDoubleLayer) {
@@ -159,12 +173,8 @@ TEST(Diagnose, HydrodynamicDragInWater) {
   h.drag_coefficient = 1e4;
   auto r = d::diagnose(measured(p, {h}));
   expect_found_first(r, "hydrodynamic_drag");
-  EXPECT_EQ(r.missing_effects.size(), 1u);
-  // Known floor: the drag offsets approach and retract in opposite senses and so trades
-  // against the deflection offset, which the alignment takes from the far field and the
-  // contact region only; that biases c by up to ~1.5 % (1.3 % here; the denser model grid
-  // does not change it, so it is not the interpolation).
-  expect_recovered(param(r.steps.front(), "drag_coefficient"), 1e4, 0.02);
+  EXPECT_EQ(r.missing_effects, std::vector<std::string>{"hydrodynamic_drag"});
+  expect_in_interval(param(r.steps.front(), "drag_coefficient"), 1e4, 0.3);
 }
 
 TEST(Diagnose, TwoHiddenEffectsAreBothFound) {
@@ -178,6 +188,22 @@ TEST(Diagnose, TwoHiddenEffectsAreBothFound) {
   EXPECT_NE(std::find(r.missing_effects.begin(), r.missing_effects.end(), "virtual_deflection"),
             r.missing_effects.end());
   EXPECT_LE(r.final.rms_nN, 0.3 * r.initial.rms_nN);
+}
+
+TEST(Diagnose, CompliancePlusSlopeNamesExactlyTheTwo) {
+  // The pair of the evaluation that named a third effect (thermal_drift) while E* was
+  // biased: exactly the two, and E* inside its interval.
+  sim::ContactCompliance k;
+  k.reduced_modulus_Pa = 5e7;
+  sim::VirtualDeflection v;
+  v.slope = 0.01;
+  auto r = d::diagnose(measured(pc_probe(83), {k, v}));
+  ASSERT_EQ(r.missing_effects.size(), 2u) << (r.missing_effects.size() > 2 ? r.missing_effects[2] : "");
+  EXPECT_NE(std::find(r.missing_effects.begin(), r.missing_effects.end(), "contact_compliance"), r.missing_effects.end());
+  EXPECT_NE(std::find(r.missing_effects.begin(), r.missing_effects.end(), "virtual_deflection"), r.missing_effects.end());
+  for (const auto& s : r.steps)
+    if (s.effect == "contact_compliance") expect_in_interval(param(s, "reduced_modulus_Pa"), 5e7, 0.3);
+    else expect_in_interval(param(s, "slope"), 0.01, 0.3);
 }
 
 TEST(Diagnose, BatchFitsSharedParameters) {
@@ -222,5 +248,13 @@ TEST(Diagnose, CliJsonContract) {
   EXPECT_NEAR(s["parameters"]["fraction"].get<double>(), 0.332, 0.01);
   EXPECT_LT(s["delta_bic"].get<double>(), -10.0);
   EXPECT_EQ(j["missing_effects"], nlohmann::json::array({"asperity"}));
+  // Noise floor: k x the deflection noise, 0.31 N/m x 0.2 nm = 0.062 nN; the systematic
+  // gaps are sqrt(max(0, gap^2 - noise^2)).
+  const double noise = j["noise_nN"].get<double>();
+  EXPECT_NEAR(noise, 0.062, 0.006);
+  const double g0 = j["gap_initial_nN"].get<double>(), g1 = j["gap_final_nN"].get<double>();
+  EXPECT_NEAR(j["systematic_gap_initial_nN"].get<double>(), std::sqrt(std::max(0.0, g0 * g0 - noise * noise)), 1e-9);
+  EXPECT_NEAR(j["systematic_gap_final_nN"].get<double>(), std::sqrt(std::max(0.0, g1 * g1 - noise * noise)), 1e-9);
+  EXPECT_LT(j["systematic_gap_final_nN"].get<double>(), 0.3 * j["systematic_gap_initial_nN"].get<double>());
   std::filesystem::remove_all(dir);
 }
