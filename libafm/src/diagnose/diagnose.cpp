@@ -81,6 +81,7 @@ struct ParamDef {
   const char* name;
   double lo, hi;  // physical bounds
   bool log;       // fitted as log10
+  double none;    // the value at which the effect vanishes (a bound, or 0)
 };
 
 struct Prepared;
@@ -122,7 +123,7 @@ const std::vector<CandidateDef>& candidate_defs() {
   static const std::vector<CandidateDef> defs = [] {
     std::vector<CandidateDef> d;
     d.push_back({"asperity",
-                 {{"fraction", 1e-3, 1.0, true}},
+                 {{"fraction", 1e-3, 1.0, true, 1.0}},
                  [](const std::vector<double>& v, const Prepared&) -> sim::Effect {
                    sim::Asperity a;
                    a.model = sim::RoughnessModel::asperity_bracket;
@@ -130,7 +131,7 @@ const std::vector<CandidateDef>& candidate_defs() {
                    return a;
                  }});
     d.push_back({"double_layer",
-                 {{"debye_length_m", 0.3e-9, 300e-9, true}, {"surface_potential_V", 1e-3, 0.3, true}},
+                 {{"debye_length_m", 0.3e-9, 300e-9, true, 0.3e-9}, {"surface_potential_V", 1e-3, 0.3, true, 1e-3}},
                  [](const std::vector<double>& v, const Prepared&) -> sim::Effect {
                    sim::DoubleLayer e;
                    e.debye_length_m = v[0];
@@ -140,7 +141,7 @@ const std::vector<CandidateDef>& candidate_defs() {
                  },
                  true, false});
     d.push_back({"capillary",
-                 {{"volume_m3", 1e-27, 1e-20, true}},
+                 {{"volume_m3", 1e-27, 1e-20, true, 1e-27}},
                  [](const std::vector<double>& v, const Prepared&) -> sim::Effect {
                    sim::Capillary c;
                    c.volume_m3 = v[0];
@@ -148,14 +149,14 @@ const std::vector<CandidateDef>& candidate_defs() {
                  },
                  false, true});
     d.push_back({"contact_compliance",
-                 {{"reduced_modulus_Pa", 1e5, 1e12, true}},
+                 {{"reduced_modulus_Pa", 1e5, 1e12, true, 1e12}},
                  [](const std::vector<double>& v, const Prepared&) -> sim::Effect {
                    sim::ContactCompliance c;
                    c.reduced_modulus_Pa = v[0];
                    return c;
                  }});
     d.push_back({"hydrodynamic_drag",
-                 {{"drag_coefficient", 1.0, 1e7, true}},
+                 {{"drag_coefficient", 1.0, 1e7, true, 1.0}},
                  [](const std::vector<double>& v, const Prepared&) -> sim::Effect {
                    sim::HydrodynamicDrag h;
                    h.drag_coefficient = v[0];
@@ -163,14 +164,14 @@ const std::vector<CandidateDef>& candidate_defs() {
                  },
                  true, false});
     d.push_back({"virtual_deflection",
-                 {{"slope", -0.05, 0.05, false}},
+                 {{"slope", -0.05, 0.05, false, 0.0}},
                  [](const std::vector<double>& v, const Prepared&) -> sim::Effect {
                    sim::VirtualDeflection e;
                    e.slope = v[0];
                    return e;
                  }});
     d.push_back({"thermal_drift",
-                 {{"deflection_rate_m_per_s", -50e-9, 50e-9, false}},
+                 {{"deflection_rate_m_per_s", -50e-9, 50e-9, false, 0.0}},
                  [](const std::vector<double>& v, const Prepared&) -> sim::Effect {
                    sim::ThermalDrift t;
                    t.deflection_rate_m_per_s = v[0];
@@ -1147,6 +1148,34 @@ Result diagnose(std::span<const ForceCurve> measured, const Options& options) {
       return out;
     };
     st.parameters = report(best_fit.model.terms.size() - 1);
+    // The effect must be resolved from its absence: a parameter whose 95 % interval
+    // holds the value where the effect vanishes (a drift or slope of 0), or fitted at the
+    // bound where it vanishes (a drag coefficient at its lower bound), means the BIC gain came from the refit of the
+    // earlier terms, not from this effect. It is not named, and as it was the best
+    // candidate the search stops (the model before this step stays).
+    {
+      std::string unresolved;
+      for (std::size_t k = 0; k < st.parameters.size(); ++k) {
+        const ParamDef& pd = best_def->params[k];
+        const Parameter& par = st.parameters[k];
+        // Interior no-effect value (0): the interval holds it. At a bound (log
+        // parameters): the fitted value sits at that bound.
+        const bool interior = pd.none > pd.lo && pd.none < pd.hi;
+        if (interior ? par.low95 <= pd.none && par.high95 >= pd.none
+                     : par.at_bound && std::fabs(to_internal(pd, par.value) - to_internal(pd, pd.none)) <
+                                           1e-3 * (upper_internal(pd) - lower_internal(pd)))
+          unresolved = pd.name;
+      }
+      if (!unresolved.empty()) {
+        for (auto& t : res.trials.back())
+          if (t.accepted) {
+            t.accepted = false;
+            t.reason = fmt::format("not named: {} is not resolved from its no-effect value (the gain is the refit of the earlier effects)", unresolved);
+          }
+        res.notes.push_back(fmt::format("{} not named: {} is not resolved from the value where the effect vanishes", best_def->name, unresolved));
+        break;
+      }
+    }
     for (std::size_t ti = 0; ti + 1 < best_fit.model.terms.size(); ++ti) {
       bool moved = false;
       for (std::size_t k = 0; k < model.terms[ti].u.size(); ++k) moved = moved || model.terms[ti].u[k] != best_fit.model.terms[ti].u[k];
