@@ -61,6 +61,10 @@ void Options::validate() const {
   if (model_points < 200) throw InvalidArgument("diagnose::Options::model_points must be >= 200");
 }
 
+double systematic_gap_nN(double gap_nN, double noise_nN) {
+  return std::sqrt(std::max(0.0, gap_nN * gap_nN - noise_nN * noise_nN));
+}
+
 namespace {
 
 bool is_liquid(const Metadata& m) {
@@ -77,6 +81,7 @@ struct ParamDef {
   const char* name;
   double lo, hi;  // physical bounds
   bool log;       // fitted as log10
+  double none;    // the value at which the effect vanishes (a bound, or 0)
 };
 
 struct Prepared;
@@ -93,6 +98,7 @@ struct Prepared {
   const ForceCurve* src = nullptr;
   sim::SimulationParameters base;
   std::vector<double> z, d;        // measured, approach then retract (metres)
+  std::vector<double> t;           // measured time (s) of each sample, for the drift
   std::vector<Region> region;
   std::vector<char> at_jump;       // sample next to a measured jump (snap-in, snap-off)
   std::size_t n_app = 0;
@@ -117,7 +123,7 @@ const std::vector<CandidateDef>& candidate_defs() {
   static const std::vector<CandidateDef> defs = [] {
     std::vector<CandidateDef> d;
     d.push_back({"asperity",
-                 {{"fraction", 1e-3, 1.0, true}},
+                 {{"fraction", 1e-3, 1.0, true, 1.0}},
                  [](const std::vector<double>& v, const Prepared&) -> sim::Effect {
                    sim::Asperity a;
                    a.model = sim::RoughnessModel::asperity_bracket;
@@ -125,7 +131,7 @@ const std::vector<CandidateDef>& candidate_defs() {
                    return a;
                  }});
     d.push_back({"double_layer",
-                 {{"debye_length_m", 0.3e-9, 300e-9, true}, {"surface_potential_V", 1e-3, 0.3, true}},
+                 {{"debye_length_m", 0.3e-9, 300e-9, true, 0.3e-9}, {"surface_potential_V", 1e-3, 0.3, true, 1e-3}},
                  [](const std::vector<double>& v, const Prepared&) -> sim::Effect {
                    sim::DoubleLayer e;
                    e.debye_length_m = v[0];
@@ -135,7 +141,7 @@ const std::vector<CandidateDef>& candidate_defs() {
                  },
                  true, false});
     d.push_back({"capillary",
-                 {{"volume_m3", 1e-27, 1e-20, true}},
+                 {{"volume_m3", 1e-27, 1e-20, true, 1e-27}},
                  [](const std::vector<double>& v, const Prepared&) -> sim::Effect {
                    sim::Capillary c;
                    c.volume_m3 = v[0];
@@ -143,14 +149,14 @@ const std::vector<CandidateDef>& candidate_defs() {
                  },
                  false, true});
     d.push_back({"contact_compliance",
-                 {{"reduced_modulus_Pa", 1e5, 1e12, true}},
+                 {{"reduced_modulus_Pa", 1e5, 1e12, true, 1e12}},
                  [](const std::vector<double>& v, const Prepared&) -> sim::Effect {
                    sim::ContactCompliance c;
                    c.reduced_modulus_Pa = v[0];
                    return c;
                  }});
     d.push_back({"hydrodynamic_drag",
-                 {{"drag_coefficient", 1.0, 1e7, true}},
+                 {{"drag_coefficient", 1.0, 1e7, true, 1.0}},
                  [](const std::vector<double>& v, const Prepared&) -> sim::Effect {
                    sim::HydrodynamicDrag h;
                    h.drag_coefficient = v[0];
@@ -158,14 +164,14 @@ const std::vector<CandidateDef>& candidate_defs() {
                  },
                  true, false});
     d.push_back({"virtual_deflection",
-                 {{"slope", -0.05, 0.05, false}},
+                 {{"slope", -0.05, 0.05, false, 0.0}},
                  [](const std::vector<double>& v, const Prepared&) -> sim::Effect {
                    sim::VirtualDeflection e;
                    e.slope = v[0];
                    return e;
                  }});
     d.push_back({"thermal_drift",
-                 {{"deflection_rate_m_per_s", -50e-9, 50e-9, false}},
+                 {{"deflection_rate_m_per_s", -50e-9, 50e-9, false, 0.0}},
                  [](const std::vector<double>& v, const Prepared&) -> sim::Effect {
                    sim::ThermalDrift t;
                    t.deflection_rate_m_per_s = v[0];
@@ -221,18 +227,37 @@ struct Evaluator {
   const std::vector<Prepared>* curves = nullptr;
   std::size_t* simulations = nullptr;
 
-  // Model deflection on the measured grid (metres), before shift/offset are applied
-  // through `shift_m` and `offset_m`.
-  sim::SimulationResult simulate(const Model& m, std::size_t c) const {
+  // The model curve of one evaluation: the simulated physical deflection (in the model's
+  // z frame, before shift/offset) and the measurement artefacts, which are added on the
+  // measured grid (measured z and time), not simulated: a baseline slope or drift then
+  // does not depend on the piezo shift nor on the model's z range and time axis, so the
+  // model range can extend beyond the measured one (Run::artefact).
+  struct Run : sim::SimulationResult {
+    double slope = 0.0;         // virtual deflection, per measured z
+    double rate_m_per_s = 0.0;  // deflection drift, per measured time
+    double artefact(const Prepared& p, std::size_t i) const { return slope * p.z[i] + rate_m_per_s * p.t[i]; }
+  };
+
+  Run simulate(const Model& m, std::size_t c) const {
     const Prepared& p = (*curves)[c];
     sim::SimulationParameters sp = p.base;
     if (m.fit_hamaker) sp.hamaker_J = std::pow(10.0, m.log10_hamaker);
-    const auto eff = effects_of(m, p);
+    Run run;
+    std::vector<sim::Effect> physical;
+    for (const auto& e : effects_of(m, p)) {
+      if (const auto* v = std::get_if<sim::VirtualDeflection>(&e); v != nullptr && v->amplitude_m == 0.0)
+        run.slope += v->slope;
+      else if (const auto* t = std::get_if<sim::ThermalDrift>(&e); t != nullptr && t->gap_rate_m_per_s == 0.0)
+        run.rate_m_per_s += t->deflection_rate_m_per_s;
+      else
+        physical.push_back(e);
+    }
     // The simulator picks a retract long enough for its own pull-off (so a model that
     // adheres longer than the measurement still separates); it goes at least as far back
     // as the measurement (base.min_retract_beyond_m), in one simulation.
     ++*simulations;
-    return sim::simulate(sp, eff);
+    static_cast<sim::SimulationResult&>(run) = sim::simulate(sp, physical);
+    return run;
   }
 
   // Model deflection and slope at measured z (model frame z - shift).
@@ -258,7 +283,7 @@ struct Evaluator {
   // Aligns the model to curve c: piezo shift and deflection offset by Gauss-Newton on the
   // approach far field and the contact region (the samples whose model slope is not a
   // jump), so that "baselines and contact points" coincide. Needs no new simulation.
-  std::array<double, 2> align(std::size_t c, const sim::SimulationResult& r) const {
+  std::array<double, 2> align(std::size_t c, const Run& r) const {
     const Prepared& p = (*curves)[c];
     const Segment* app = r.curve.find(SegmentKind::approach);
     const Segment* ret = r.curve.find(SegmentKind::retract);
@@ -274,7 +299,7 @@ struct Evaluator {
         double v, g;
         sample(approach ? *app : *ret, p.z[i] - shift, approach, v, g);
         if (std::fabs(g) > 3.0) continue;  // a jump of the model: not a slope
-        const double res = p.d[i] - (v + offset);
+        const double res = p.d[i] - (v + offset + r.artefact(p, i));
         // d res / d shift = g, d res / d offset = -1
         a11 += g * g;
         a12 += -g;
@@ -301,7 +326,7 @@ struct Evaluator {
   }
 
   // Model deflection at the measured samples (metres), aligned.
-  std::vector<double> model_on_grid(std::size_t c, const sim::SimulationResult& r,
+  std::vector<double> model_on_grid(std::size_t c, const Run& r,
                                     std::array<double, 2>* alignment = nullptr,
                                     std::vector<char>* usable = nullptr,
                                     const Model* explicit_alignment = nullptr) const {
@@ -320,7 +345,7 @@ struct Evaluator {
       const bool approach = i < p.n_app;
       double v, g;
       sample(approach ? *app : *ret, p.z[i] - al[0], approach, v, g);
-      out[i] = v + al[1];
+      out[i] = v + al[1] + r.artefact(p, i);
       // Straddling a jump of the model (slope steeper than any branch) or of the data.
       if (usable != nullptr && (std::fabs(g) > 3.0 || p.at_jump[i])) (*usable)[i] = 0;
     }
@@ -745,6 +770,24 @@ Prepared prepare(const ForceCurve& c, const Options& o) {
   p.z.insert(p.z.end(), sr.z_m.begin(), sr.z_m.end());
   p.d = da;
   p.d.insert(p.d.end(), dr.begin(), dr.end());
+  // Time of each sample (the drift is linear in it): the file's time channel when both
+  // segments have one and it runs forward over the whole curve, else piezo travel over
+  // speed (the simulator's own clock, no dwell). Its origin is immaterial (the offset).
+  {
+    const double v_app = c.meta.velocity_m_per_s.value_or(1e-6);
+    const double v_ret = c.meta.retract_velocity_m_per_s.value_or(v_app);
+    bool from_file = sa.time_s.size() == sa.size() && sr.time_s.size() == sr.size();
+    if (from_file) {
+      p.t = sa.time_s;
+      p.t.insert(p.t.end(), sr.time_s.begin(), sr.time_s.end());
+      for (std::size_t i = 1; i < p.t.size() && from_file; ++i) from_file = std::isfinite(p.t[i]) && p.t[i] >= p.t[i - 1];
+    }
+    if (!from_file) {
+      p.t.assign(p.z.size(), 0.0);
+      for (std::size_t i = 1; i < p.z.size(); ++i)
+        p.t[i] = p.t[i - 1] + std::fabs(p.z[i] - p.z[i - 1]) / (i < p.n_app ? v_app : v_ret);
+    }
+  }
   // Regions from the measured curve's own analysis.
   const std::size_t so = an.snap_off_index.value_or(sr.size() / 2);
   p.region.resize(p.z.size());
@@ -798,16 +841,22 @@ Prepared prepare(const ForceCurve& c, const Options& o) {
   b.cutoff_distance_m = c.meta.cutoff_distance_m.value_or(forces::kDefaultCutoff_m);
   b.speed_m_per_s = c.meta.velocity_m_per_s.value_or(1e-6);
   if (c.meta.retract_velocity_m_per_s) b.retract_speed_m_per_s = *c.meta.retract_velocity_m_per_s;
-  // The model covers the measured z range exactly, so its time axis (drift) matches.
-  const double margin = 0.0;
+  // The model covers the measured z range with a margin at both ends: the fitted piezo
+  // shift moves the measured range in the model's frame, by several nm when a soft
+  // contact puts the detected contact point past the undeflected one (the indentation at
+  // snap-in). Without the margin the deepest contact samples fell beyond the model's
+  // range and met a flat model value, which biased the shift, the offset and E*. The
+  // drift and the baseline slope are added on the measured grid (Evaluator::Run), so the
+  // longer model time axis does not matter.
+  const double margin = 5e-9;
   const double z_lo_app = *std::min_element(sa.z_m.begin(), sa.z_m.end());
   const double z_hi = std::max(*std::max_element(sa.z_m.begin(), sa.z_m.end()),
                                *std::max_element(sr.z_m.begin(), sr.z_m.end()));
   const double z_lo_ret = *std::min_element(sr.z_m.begin(), sr.z_m.end());
   b.start_gap_m = std::max(1e-9, p.z_contact - z_lo_app) + margin;
-  b.press_travel_m = std::max(1e-9, z_hi - p.z_contact) + margin;
+  b.press_travel_m = std::max(1e-9, z_hi - p.z_contact) * 1.25 + 2.0 * margin;
   b.retract_beyond_m.reset();
-  p.model_z_min_m = b.start_gap_m - (p.z_contact - z_lo_ret) - 1e-9;
+  p.model_z_min_m = b.start_gap_m - (p.z_contact - z_lo_ret) - margin;
   b.min_retract_beyond_m = std::max(0.0, -p.model_z_min_m);
   b.points = std::clamp<std::size_t>(o.model_points, 200, 20000);
   b.noise_m = 0.0;
@@ -815,6 +864,54 @@ Prepared prepare(const ForceCurve& c, const Options& o) {
   // Model z = start_gap at the undeflected contact; measured contact at z_contact.
   p.shift0_m = p.z_contact - b.start_gap_m;
   return p;
+}
+
+// Best point of a coarse grid over the parameters of term `ti` of `m` (the rest held):
+// grid_points per parameter (half as many per parameter for two), plus the no-effect value
+// of a linear parameter (0: no slope, no drift; so the grid's best is never worse than the
+// model without the term) and, for the double layer, the Debye length of a known ionic
+// strength (0.304 nm / sqrt(I[M])). Returns the point and its RSS (inf: all rejected).
+std::pair<std::vector<double>, double> grid_best(const Evaluator& ev, Model m, std::size_t ti, const Options& o,
+                                                 const Metadata& meta) {
+  const CandidateDef* d = m.terms[ti].def;
+  const std::size_t np = d->params.size();
+  const std::size_t per_dim = np == 1 ? o.grid_points : std::max<std::size_t>(4, o.grid_points / 2);
+  std::vector<double> best_u(np);
+  double best_rss = std::numeric_limits<double>::infinity();
+  auto try_point = [&](const std::vector<double>& u) {
+    m.terms[ti].u = u;
+    double r = std::numeric_limits<double>::infinity();
+    try {
+      r = ev.rss(m);
+    } catch (const Error&) {
+    }
+    if (r < best_rss) {
+      best_rss = r;
+      best_u = u;
+    }
+  };
+  if (d->name == "double_layer" && meta.ionic_strength_mol_per_m3) {
+    const double debye = forces::debye_length_m(*meta.ionic_strength_mol_per_m3 / 1000.0);
+    if (debye > d->params[0].lo && debye < d->params[0].hi)
+      for (std::size_t g = 0; g < per_dim; ++g) {
+        const double lo = lower_internal(d->params[1]), hi = upper_internal(d->params[1]);
+        try_point({to_internal(d->params[0], debye), lo + (hi - lo) * (static_cast<double>(g) + 0.5) / static_cast<double>(per_dim)});
+      }
+  }
+  if (np == 1 && !d->params[0].log && d->params[0].lo < 0.0 && d->params[0].hi > 0.0) try_point({0.0});
+  std::vector<std::size_t> idx(np, 0);
+  while (true) {
+    std::vector<double> u(np);
+    for (std::size_t k = 0; k < np; ++k) {
+      const double lo = lower_internal(d->params[k]), hi = upper_internal(d->params[k]);
+      u[k] = lo + (hi - lo) * (static_cast<double>(idx[k]) + 0.5) / static_cast<double>(per_dim);
+    }
+    try_point(u);
+    std::size_t k = 0;
+    while (k < np && ++idx[k] == per_dim) idx[k++] = 0;
+    if (k == np) break;
+  }
+  return {best_u, best_rss};
 }
 
 std::string describe(Region r, double mean_nN, double pulloff_err) {
@@ -855,6 +952,7 @@ Result diagnose(std::span<const ForceCurve> measured, const Options& options) {
   double noise_nN = 0.0;
   for (const auto& p : curves) noise_nN += (p.noise_m * p.k * 1e9) * (p.noise_m * p.k * 1e9);
   noise_nN = std::sqrt(noise_nN / static_cast<double>(curves.size()));
+  res.noise_nN = noise_nN;
   Evaluator ev{&curves, &res.simulations};
 
   // Candidate list for this environment.
@@ -906,47 +1004,9 @@ Result diagnose(std::span<const ForceCurve> measured, const Options& options) {
     for (const CandidateDef* d : remaining) {
       // Coarse grid over the candidate's parameters (the rest held), then refinement of all.
       Model trial = model;
-      trial.terms.push_back({d, {}});
+      trial.terms.push_back({d, std::vector<double>(d->params.size(), 0.0)});
       const std::size_t np = d->params.size();
-      const std::size_t per_dim = np == 1 ? options.grid_points : std::max<std::size_t>(4, options.grid_points / 2);
-      std::vector<double> best_u(np);
-      double best_rss = std::numeric_limits<double>::infinity();
-      auto try_point = [&](const std::vector<double>& u) {
-        trial.terms.back().u = u;
-        double r = std::numeric_limits<double>::infinity();
-        try {
-          r = ev.rss(trial);
-        } catch (const Error&) {
-        }
-        if (r < best_rss) {
-          best_rss = r;
-          best_u = u;
-        }
-      };
-      // A known ionic strength gives the Debye length to start from (0.304 nm / sqrt(I[M])).
-      if (d->name == "double_layer" && measured.front().meta.ionic_strength_mol_per_m3) {
-        const double debye = forces::debye_length_m(*measured.front().meta.ionic_strength_mol_per_m3 / 1000.0);
-        if (debye > d->params[0].lo && debye < d->params[0].hi)
-          for (std::size_t g = 0; g < per_dim; ++g) {
-            const double lo = lower_internal(d->params[1]), hi = upper_internal(d->params[1]);
-            try_point({to_internal(d->params[0], debye), lo + (hi - lo) * (g + 0.5) / static_cast<double>(per_dim)});
-          }
-      }
-      // The no-effect value of a linear parameter (0: no slope, no drift) is a grid point
-      // too, so the grid's best is never worse than the current model.
-      if (np == 1 && !d->params[0].log && d->params[0].lo < 0.0 && d->params[0].hi > 0.0) try_point({0.0});
-      std::vector<std::size_t> idx(np, 0);
-      while (true) {
-        std::vector<double> u(np);
-        for (std::size_t k = 0; k < np; ++k) {
-          const double lo = lower_internal(d->params[k]), hi = upper_internal(d->params[k]);
-          u[k] = lo + (hi - lo) * (static_cast<double>(idx[k]) + 0.5) / static_cast<double>(per_dim);
-        }
-        try_point(u);
-        std::size_t k = 0;
-        while (k < np && ++idx[k] == per_dim) idx[k++] = 0;
-        if (k == np) break;
-      }
+      auto [best_u, best_rss] = grid_best(ev, trial, trial.terms.size() - 1, options, measured.front().meta);
       Trial t;
       t.effect = d->name;
       if (!std::isfinite(best_rss)) {
@@ -956,7 +1016,21 @@ Result diagnose(std::span<const ForceCurve> measured, const Options& options) {
       }
       trial.terms.back().u = best_u;
       FitOutcome fit = fit_model(ev, trial, options.max_evaluations * np);
-      const double dbic = bic(fit.rss, n, free_parameters(fit.model, nc)) - bic(current_rss, n, free_parameters(model, nc));
+      // The candidate's own share of the gain: its fit refines the earlier terms too, and
+      // that refit alone (the candidate dropped again) may lower the RSS; the BIC is
+      // compared with the better of the current model and that refit, so a candidate
+      // fitted to no effect (a drag coefficient at its lower bound, a drift of zero) is
+      // not named for the refit of the others.
+      double base_rss = current_rss;
+      if (!model.terms.empty()) {
+        Model without = fit.model;
+        without.terms.pop_back();
+        try {
+          base_rss = std::min(base_rss, ev.rss(without));
+        } catch (const Error&) {
+        }
+      }
+      const double dbic = bic(fit.rss, n, free_parameters(fit.model, nc)) - bic(base_rss, n, free_parameters(model, nc));
       const Gap g = gap_of(ev, fit.model);
       t.delta_bic = dbic;
       t.region_rms_after_nN = g.region_rms_nN[static_cast<std::size_t>(where)];
@@ -979,6 +1053,37 @@ Result diagnose(std::span<const ForceCurve> measured, const Options& options) {
       }
     res.trials.push_back(trials);
     if (best_def == nullptr) break;
+    // Backfitting (Hastie & Tibshirani 1990 ch. 4): an earlier effect, fitted before this
+    // one was in the model, may sit in a basin where it mimicked this one (a long-range
+    // double layer standing in for a baseline slope), which NM from there does not leave;
+    // the residual it leaves then passes for a further effect. Each earlier term gets its
+    // coarse grid again with the others at the new fit, then all are refined together;
+    // kept when the RSS is lower.
+    for (std::size_t ti = 0; ti + 1 < best_fit.model.terms.size(); ++ti) {
+      Model alt = best_fit.model;
+      auto [u, r] = grid_best(ev, alt, ti, options, measured.front().meta);
+      if (!std::isfinite(r)) continue;
+      alt.terms[ti].u = u;
+      const FitOutcome f = fit_model(ev, alt, options.max_evaluations * u.size());
+      if (f.rss < best_fit.rss) {
+        best_dbic += bic(f.rss, n, free_parameters(f.model, nc)) - bic(best_fit.rss, n, free_parameters(best_fit.model, nc));
+        best_fit.model = f.model;
+        best_fit.rss = f.rss;
+      }
+    }
+    // One more joint refit of all terms before the next step compares candidates with
+    // it: a candidate's fit refines every term, so a current model short of its optimum
+    // lets any candidate lower the BIC by that refit alone (see also `base_rss`).
+    if (best_fit.model.terms.size() >= 2) {
+      std::size_t total = 0;
+      for (const auto& t : best_fit.model.terms) total += t.u.size();
+      const FitOutcome f = fit_model(ev, best_fit.model, options.max_evaluations * total);
+      if (f.rss < best_fit.rss) {
+        best_dbic += bic(f.rss, n, free_parameters(f.model, nc)) - bic(best_fit.rss, n, free_parameters(best_fit.model, nc));
+        best_fit.model = f.model;
+        best_fit.rss = f.rss;
+      }
+    }
     // Polish the winner with Levenberg-Marquardt over its parameters and the alignment
     // together, over the whole curve (jump samples excluded, so the residual is smooth
     // there), for a covariance that carries the correlation with the alignment.
@@ -1007,35 +1112,74 @@ Result diagnose(std::span<const ForceCurve> measured, const Options& options) {
     st.delta_bic = best_dbic;
     st.region = where;
     st.signature = describe(where, mean_where, current_gap.pulloff_error_pct);
-    // The candidate's own parameters are the last term; report them with u95.
-    std::size_t offset = best_fit.model.fit_hamaker ? 1 : 0;
-    for (std::size_t ti = 0; ti + 1 < best_fit.model.terms.size(); ++ti) offset += best_fit.model.terms[ti].u.size();
-    const Term& term = best_fit.model.terms.back();
-    for (std::size_t k = 0; k < term.u.size(); ++k) {
-      const ParamDef& pd = term.def->params[k];
-      Parameter par;
-      par.name = pd.name;
-      par.value = to_physical(pd, term.u[k]);
-      par.lower = pd.lo;
-      par.upper = pd.hi;
-      auto [ulo, uhi] = profile_interval(ev, best_fit.model, offset + k, best_fit.rss, lower_internal(pd),
-                                         upper_internal(pd), n);
-      // Widen to the covariance interval of the joint polish where that is wider (it
-      // carries the correlation with the alignment that the profile holds fixed).
-      const double sd = polished.sd_internal.size() > offset + k ? polished.sd_internal[offset + k]
-                                                                 : std::numeric_limits<double>::quiet_NaN();
-      const double u_best = term.u[k];
-      if (std::isfinite(sd)) {
-        ulo = std::max(lower_internal(pd), std::min(ulo, u_best - 1.96 * sd));
-        uhi = std::min(upper_internal(pd), std::max(uhi, u_best + 1.96 * sd));
+    // Parameters with their 95 % intervals, of every term (the earlier ones were refitted
+    // with this one: their reported values follow the current model).
+    auto report = [&](std::size_t ti) {
+      std::vector<Parameter> out;
+      std::size_t offset = best_fit.model.fit_hamaker ? 1 : 0;
+      for (std::size_t j = 0; j < ti; ++j) offset += best_fit.model.terms[j].u.size();
+      const Term& term = best_fit.model.terms[ti];
+      for (std::size_t k = 0; k < term.u.size(); ++k) {
+        const ParamDef& pd = term.def->params[k];
+        Parameter par;
+        par.name = pd.name;
+        par.value = to_physical(pd, term.u[k]);
+        par.lower = pd.lo;
+        par.upper = pd.hi;
+        auto [ulo, uhi] = profile_interval(ev, best_fit.model, offset + k, best_fit.rss, lower_internal(pd),
+                                           upper_internal(pd), n);
+        // Widen to the covariance interval of the joint polish where that is wider (it
+        // carries the correlation with the alignment that the profile holds fixed).
+        const double sd = polished.sd_internal.size() > offset + k ? polished.sd_internal[offset + k]
+                                                                   : std::numeric_limits<double>::quiet_NaN();
+        const double u_best = term.u[k];
+        if (std::isfinite(sd)) {
+          ulo = std::max(lower_internal(pd), std::min(ulo, u_best - 1.96 * sd));
+          uhi = std::min(upper_internal(pd), std::max(uhi, u_best + 1.96 * sd));
+        }
+        par.low95 = to_physical(pd, ulo);
+        par.high95 = to_physical(pd, uhi);
+        par.u95 = 0.5 * (par.high95 - par.low95);
+        const double span = upper_internal(pd) - lower_internal(pd);
+        par.at_bound = std::fabs(term.u[k] - lower_internal(pd)) < 1e-3 * span ||
+                       std::fabs(term.u[k] - upper_internal(pd)) < 1e-3 * span;
+        out.push_back(par);
       }
-      par.low95 = to_physical(pd, ulo);
-      par.high95 = to_physical(pd, uhi);
-      par.u95 = 0.5 * (par.high95 - par.low95);
-      const double span = upper_internal(pd) - lower_internal(pd);
-      par.at_bound = std::fabs(term.u[k] - lower_internal(pd)) < 1e-3 * span ||
-                     std::fabs(term.u[k] - upper_internal(pd)) < 1e-3 * span;
-      st.parameters.push_back(par);
+      return out;
+    };
+    st.parameters = report(best_fit.model.terms.size() - 1);
+    // The effect must be resolved from its absence: a parameter whose 95 % interval
+    // holds the value where the effect vanishes (a drift or slope of 0), or fitted at the
+    // bound where it vanishes (a drag coefficient at its lower bound), means the BIC gain came from the refit of the
+    // earlier terms, not from this effect. It is not named, and as it was the best
+    // candidate the search stops (the model before this step stays).
+    {
+      std::string unresolved;
+      for (std::size_t k = 0; k < st.parameters.size(); ++k) {
+        const ParamDef& pd = best_def->params[k];
+        const Parameter& par = st.parameters[k];
+        // Interior no-effect value (0): the interval holds it. At a bound (log
+        // parameters): the fitted value sits at that bound.
+        const bool interior = pd.none > pd.lo && pd.none < pd.hi;
+        if (interior ? par.low95 <= pd.none && par.high95 >= pd.none
+                     : par.at_bound && std::fabs(to_internal(pd, par.value) - to_internal(pd, pd.none)) <
+                                           1e-3 * (upper_internal(pd) - lower_internal(pd)))
+          unresolved = pd.name;
+      }
+      if (!unresolved.empty()) {
+        for (auto& t : res.trials.back())
+          if (t.accepted) {
+            t.accepted = false;
+            t.reason = fmt::format("not named: {} is not resolved from its no-effect value (the gain is the refit of the earlier effects)", unresolved);
+          }
+        res.notes.push_back(fmt::format("{} not named: {} is not resolved from the value where the effect vanishes", best_def->name, unresolved));
+        break;
+      }
+    }
+    for (std::size_t ti = 0; ti + 1 < best_fit.model.terms.size(); ++ti) {
+      bool moved = false;
+      for (std::size_t k = 0; k < model.terms[ti].u.size(); ++k) moved = moved || model.terms[ti].u[k] != best_fit.model.terms[ti].u[k];
+      if (moved) res.steps[ti].parameters = report(ti);
     }
     model = best_fit.model;
     current_rss = best_fit.rss;
