@@ -3,6 +3,7 @@
 #include <cmath>
 #include <iostream>
 #include <memory>
+#include <optional>
 #include <sstream>
 
 #include <fmt/format.h>
@@ -27,7 +28,12 @@ struct DiagnoseOptions {
   bool json = false;
   double min_delta_bic = 10.0;
   std::string plot;  ///< --plot: figure of the first curve's (or the batch's) diagnosis
+  std::size_t dem_max_steps = diagnose::DemCheckOptions{}.max_steps;  ///< --dem-max-steps
 };
+
+// --model dem: the DEM check of every stage (see afm/diagnose.hpp, docs/diagnose.md).
+void add_dem_json(nlohmann::json& j, const diagnose::DemCheck& d);
+void print_dem_text(const diagnose::DemCheck& d);
 
 std::vector<std::string> split_list(const std::string& s) {
   std::vector<std::string> out;
@@ -106,10 +112,12 @@ void print_text(const diagnose::Result& r, const std::string& file) {
 }
 
 int run_diagnose(const DiagnoseOptions& o) {
-  if (o.model != "quasistatic")
-    throw InvalidArgument("--model " + o.model +
-                          ": only 'quasistatic' is available for the diagnosis fits (the DEM is "
-                          "too slow inside a fit loop); see `afm dem pulloff` for a DEM cross-check");
+  if (o.model != "quasistatic" && o.model != "dem")
+    throw InvalidArgument("--model " + o.model + ": expected 'quasistatic' or 'dem'");
+  const bool dem = o.model == "dem";
+  diagnose::DemCheckOptions dem_opts;
+  dem_opts.max_steps = o.dem_max_steps;
+  dem_opts.validate();
   diagnose::Options opts;
   opts.candidates = split_list(o.candidates);
   opts.fit_hamaker = o.fit_hamaker;
@@ -133,20 +141,37 @@ int run_diagnose(const DiagnoseOptions& o) {
           return;
         }
         auto r = diagnose::diagnose(c, opts);
+        std::optional<diagnose::DemCheck> d;
+        if (dem) d = diagnose::dem_check(c, opts, r, dem_opts);
         if (!o.plot.empty() && ok == 0) render_diagnosis_plot(r, name, o.plot);
-        if (o.json) results.push_back(result_json(r, name));
-        else print_text(r, name);
+        if (o.json) {
+          results.push_back(result_json(r, name));
+          if (d) add_dem_json(results.back(), *d);
+        } else {
+          print_text(r, name);
+          if (d) print_dem_text(*d);
+        }
         ++ok;
       },
       errors);
   if (o.batch && !batch.empty()) {
     try {
       auto r = diagnose::diagnose(std::span<const ForceCurve>(batch), opts);
+      std::optional<diagnose::DemCheck> d;
+      if (dem) {
+        d = diagnose::dem_check(batch.front(), opts, r, dem_opts);
+        d->notes.push_back("batch: the DEM check re-simulates the first curve (" + names.front() + ") only");
+      }
       if (!o.plot.empty()) render_diagnosis_plot(r, names.front(), o.plot);
       std::string all;
       for (const auto& n : names) all += (all.empty() ? "" : ", ") + n;
-      if (o.json) results.push_back(result_json(r, all));
-      else print_text(r, fmt::format("batch of {} curves", batch.size()));
+      if (o.json) {
+        results.push_back(result_json(r, all));
+        if (d) add_dem_json(results.back(), *d);
+      } else {
+        print_text(r, fmt::format("batch of {} curves", batch.size()));
+        if (d) print_dem_text(*d);
+      }
       ok = batch.size();
     } catch (const Error& e) {
       errors.push_back({"batch", e.what()});
@@ -170,7 +195,9 @@ void setup_diagnose(CLI::App& app) {
   auto* sub = app.add_subcommand(
       "diagnose", "Find where simulation and measurement disagree, name the missing effect, add it, show the gap shrink");
   add_input_options(sub, o->in);
-  sub->add_option("--model", o->model, "Simulation model for the fits (quasistatic)");
+  sub->add_option("--model", o->model,
+                  "quasistatic (default) or dem: the fits stay quasi-static, then every stage is re-simulated with "
+                  "the DEM and its gap reported beside the quasi-static one");
   std::string names;
   for (const auto& c : diagnose::all_candidates()) names += (names.empty() ? "" : ",") + c;
   sub->add_option("--candidates", o->candidates, "Comma-separated candidate effects (default: all that suit the environment: " + names + ")");
@@ -179,9 +206,64 @@ void setup_diagnose(CLI::App& app) {
   sub->add_flag("--batch", o->batch, "Fit the effect parameters jointly over all curves (one experiment)");
   sub->add_option("--min-delta-bic", o->min_delta_bic, "BIC decrease an effect must bring (default 10)");
   sub->add_flag("--json", o->json, "JSON output");
+  sub->add_option("--dem-max-steps", o->dem_max_steps,
+                  "--model dem: refuse a stage whose DEM run needs more time steps (default 5e7)");
   sub->add_option("--plot", o->plot, "Also draw measured vs model per stage with residuals (.svg or .png; first curve)");
   sub->footer(kExitCodesHelp);
   set_action(sub, [o] { return run_diagnose(*o); });
 }
+
+
+// --- --model dem ------------------------------------------------------------------------
+namespace {
+
+void add_dem_json(nlohmann::json& j, const diagnose::DemCheck& d) {
+  j["model"] = "dem";
+  j["gap_initial_dem_nN"] = d.stages.front().gap.rms_nN;
+  j["gap_final_dem_nN"] = d.stages.back().gap.rms_nN;
+  for (std::size_t s = 1; s < d.stages.size() && s - 1 < j["steps"].size(); ++s)
+    j["steps"][s - 1]["gap_after_dem_nN"] = d.stages[s].gap.rms_nN;
+  j["dem_steps"] = d.steps;
+  j["dem_wall_s"] = d.wall_s;
+  nlohmann::json stages = nlohmann::json::array();
+  for (const auto& st : d.stages) {
+    nlohmann::json sj;
+    sj["stage"] = st.label;
+    sj["effects"] = st.effects;
+    sj["gap_dem_nN"] = st.gap.rms_nN;
+    sj["gap_quasistatic_nN"] = st.gap_quasistatic_nN;
+    sj["pulloff_error_dem_pct"] = st.gap.pulloff_error_pct;
+    sj["pulloff_dem_m"] = st.pulloff_dem_m;
+    sj["pulloff_quasistatic_m"] = st.pulloff_quasistatic_m;
+    sj["pulloff_dem_vs_quasistatic_pct"] =
+        st.pulloff_quasistatic_m > 0.0 ? nlohmann::json(st.pulloff_agreement_pct) : nlohmann::json(nullptr);
+    sj["unmapped"] = st.unmapped;
+    sj["steps"] = st.steps;
+    sj["wall_s"] = st.wall_s;
+    stages.push_back(sj);
+  }
+  j["dem"] = {{"scenario", "ideal_spring"},
+              {"speed_m_per_s", d.speed_m_per_s},
+              {"measured_speed_m_per_s", d.measured_speed_m_per_s},
+              {"time_step_s", d.time_step_s},
+              {"contact_stiffness_N_per_m", d.contact_stiffness_N_per_m},
+              {"stages", stages},
+              {"notes", d.notes}};
+}
+
+void print_dem_text(const diagnose::DemCheck& d) {
+  fmt::print("  DEM check (ideal spring, {:.3g} m/s, dt {:.3g} s):\n", d.speed_m_per_s, d.time_step_s);
+  for (const auto& st : d.stages) {
+    std::string agreement = st.pulloff_quasistatic_m > 0.0 ? fmt::format("{:+.2f} %", st.pulloff_agreement_pct)
+                                                           : std::string("n/a (no quasi-static pull-off)");
+    fmt::print("    {:<28} DEM gap {:.4g} nN RMS (quasi-static {:.4g} nN), pull-off DEM vs quasi-static {}, {} steps, "
+               "{:.2f} s{}\n",
+               st.label, st.gap.rms_nN, st.gap_quasistatic_nN, agreement, st.steps, st.wall_s,
+               st.unmapped.empty() ? "" : fmt::format(" [not in the DEM: {}]", fmt::join(st.unmapped, "; ")));
+  }
+  for (const auto& n : d.notes) fmt::print("  DEM note: {}\n", n);
+}
+
+}  // namespace
 
 }  // namespace afm::cli

@@ -96,6 +96,11 @@ struct Result {
   /// each stage (0 = base, i = after step i), both on the measured z grid, for figures.
   ForceCurve measured;
   std::vector<ForceCurve> models;
+  /// The quasi-static model of each stage (0 = base, i = after step i) of the first curve,
+  /// as fitted: simulator parameters and effects (so a stage can be re-simulated, e.g. by
+  /// the DEM check below).
+  std::vector<sim::SimulationParameters> stage_parameters;
+  std::vector<std::vector<sim::Effect>> stage_effects;
 };
 
 /// Diagnoses one measured curve. Needs k, R and (unless fit_hamaker) the hamaker key in
@@ -104,5 +109,75 @@ Result diagnose(const ForceCurve& measured, const Options& options = {});
 /// Batch mode: curves of one experiment share the effect parameters (fitted jointly);
 /// alignment is per curve. Gaps are over all curves.
 Result diagnose(std::span<const ForceCurve> measured, const Options& options = {});
+
+
+// --- DEM check of the diagnosis (`afm diagnose --model dem`) ---------------------------
+//
+// A DEM run inside a fit loop of hundreds of evaluations is too slow, so the candidate
+// search and the fits stay quasi-static; afterwards every stage's model (base, after step
+// 1, ...) is re-simulated with the DEM (afm/dem.hpp: the tip particle on an ideal spring
+// from a kinematic piezo, above the sample wall) and compared with the measurement by the
+// diagnosis' own gap (alignment, regions, residual). Effects map onto the DEM slots:
+// asperity -> VdwCohesion asperity bracket, double_layer -> DoubleLayerForce, capillary ->
+// CapillaryForce, hydrodynamic_drag -> DragForce, contact_compliance -> HertzNormal;
+// virtual_deflection and thermal_drift are measurement artefacts, added to the DEM signal
+// by the quasi-static simulator's own artefact code. See docs/diagnose.md "--model dem".
+
+struct DemCheckOptions {
+  /// Refuse (InvalidArgument naming the count) when one stage's run would need more steps.
+  std::size_t max_steps = 50'000'000;
+  /// Tip-wall linear contact stiffness / k (the quasi-static base contact is rigid; the
+  /// DEM's ideal-spring default is 1000 k: contact slope 0.1 % softer).
+  double contact_stiffness_ratio = 1000.0;
+  /// Damping ratio of the cantilever bond (numerical: 1 = critical, the tip settles fastest).
+  double damping_ratio = 1.0;
+  /// The DEM speed: the tip settles to 1e-3 of a disturbance within this fraction of the
+  /// measured sample spacing (see docs). Smaller = slower, more steps, closer to static.
+  double settle_fraction = 0.5;
+  double particle_density_kg_per_m3 = 3150.0;  ///< tip particle (thesis PC particle)
+  double steps_per_contact = 50.0;              ///< dt = 0.9 t_c / this (MFiX: 50)
+  void validate() const;
+};
+
+/// The DEM re-simulation of one stage.
+struct DemStage {
+  std::string label;                  ///< "base", "after asperity", ...
+  std::vector<std::string> effects;   ///< the stage's effects
+  Gap gap;                            ///< the DEM curve's gap (same code as the quasi-static one)
+  double gap_quasistatic_nN = 0.0;    ///< the diagnosis' gap of the same stage
+  double pulloff_dem_m = 0.0;         ///< sim::simple_pulloff of the DEM curve
+  double pulloff_quasistatic_m = 0.0; ///< the same rule on the quasi-static curve of the stage
+  double pulloff_agreement_pct = 0.0; ///< 100 (DEM - quasi-static) / quasi-static
+  std::vector<std::string> unmapped;  ///< parts of the stage the DEM does not carry (named)
+  std::size_t steps = 0;
+  double wall_s = 0.0;
+  ForceCurve curve;                   ///< the DEM curve (simulator frame, artefacts added)
+};
+
+struct DemCheck {
+  double speed_m_per_s = 0.0;          ///< piezo speed of the DEM runs (quasi-static limit)
+  double measured_speed_m_per_s = 0.0;
+  double time_step_s = 0.0;            ///< from the contact period check (0.9 t_c / 50)
+  double contact_stiffness_N_per_m = 0.0;
+  std::size_t steps = 0;               ///< over all stages
+  double wall_s = 0.0;
+  std::vector<DemStage> stages;        ///< 0 = base, i = after step i
+  std::vector<std::string> notes;
+};
+
+/// The planned DEM time step, speed and steps per stage for a diagnosis of `measured`,
+/// without running it (the step count is that of the base stage).
+struct DemPlan {
+  double speed_m_per_s = 0.0, time_step_s = 0.0, contact_stiffness_N_per_m = 0.0;
+  double travel_m = 0.0;
+  std::size_t steps = 0;
+};
+DemPlan plan_dem_check(const ForceCurve& measured, const Result& result, const DemCheckOptions& options = {});
+
+/// Re-simulates every stage of `result` (a diagnosis of `measured` with `options`; for a
+/// batch, pass its first curve) with the DEM. Throws InvalidArgument when a stage needs
+/// more than DemCheckOptions::max_steps steps (the message names the count and the limit).
+DemCheck dem_check(const ForceCurve& measured, const Options& options, const Result& result,
+                   const DemCheckOptions& dem_options = {});
 
 }  // namespace afm::diagnose

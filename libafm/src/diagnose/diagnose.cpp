@@ -17,6 +17,7 @@
 #include "afm/adhesion.hpp"
 #include "afm/error.hpp"
 #include "afm/forces.hpp"
+#include "diagnose/gap_hook.hpp"
 
 namespace afm::diagnose {
 
@@ -220,10 +221,13 @@ std::vector<sim::Effect> effects_of(const Model& m, const Prepared& p) {
 struct Evaluator {
   const std::vector<Prepared>* curves = nullptr;
   std::size_t* simulations = nullptr;
+  /// When set, stands in for the quasi-static simulator (the DEM curves of dem_check.cpp).
+  std::function<sim::SimulationResult(const Model&, std::size_t)> simulator{};
 
   // Model deflection on the measured grid (metres), before shift/offset are applied
   // through `shift_m` and `offset_m`.
   sim::SimulationResult simulate(const Model& m, std::size_t c) const {
+    if (simulator) return simulator(m, c);
     const Prepared& p = (*curves)[c];
     sim::SimulationParameters sp = p.base;
     if (m.fit_hamaker) sp.hamaker_J = std::pow(10.0, m.log10_hamaker);
@@ -836,6 +840,9 @@ std::string describe(Region r, double mean_nN, double pulloff_err) {
   return "";
 }
 
+// Appends the model of the current stage (first curve) to res.stage_parameters/effects.
+void record_stage(Result& res, const std::vector<Prepared>& curves, const Model& m);
+
 }  // namespace
 
 Result diagnose(const ForceCurve& measured, const Options& options) {
@@ -877,6 +884,7 @@ Result diagnose(std::span<const ForceCurve> measured, const Options& options) {
   const std::size_t nc = curves.size();
   if (model.fit_hamaker) model = fit_model(ev, model, options.max_evaluations).model;
   res.initial = gap_of(ev, model, &res.models);
+  record_stage(res, curves, model);
   double current_rss = ev.rss(model);
   Gap current_gap = res.initial;
   res.measured.meta = measured.front().meta;
@@ -1040,6 +1048,7 @@ Result diagnose(std::span<const ForceCurve> measured, const Options& options) {
     model = best_fit.model;
     current_rss = best_fit.rss;
     st.gap_after = gap_of(ev, model, &res.models);
+    record_stage(res, curves, model);
     current_gap = st.gap_after;
     res.steps.push_back(st);
     res.missing_effects.push_back(st.effect);
@@ -1056,5 +1065,28 @@ Result diagnose(std::span<const ForceCurve> measured, const Options& options) {
   res.wall_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   return res;
 }
+
+// ---------------------------------------------------------------- hooks for dem_check.cpp
+namespace {
+void record_stage(Result& res, const std::vector<Prepared>& curves, const Model& m) {
+  sim::SimulationParameters sp = curves.front().base;
+  if (m.fit_hamaker) sp.hamaker_J = std::pow(10.0, m.log10_hamaker);
+  res.stage_parameters.push_back(sp);
+  res.stage_effects.push_back(effects_of(m, curves.front()));
+}
+}  // namespace
+
+namespace detail {
+Gap gap_of_model_curve(const ForceCurve& measured, const Options& options, const ForceCurve& model_curve) {
+  std::vector<Prepared> curves{prepare(measured, options)};
+  std::size_t simulations = 0;
+  Evaluator ev{&curves, &simulations, [&](const Model&, std::size_t) {
+                 sim::SimulationResult r;
+                 r.curve = model_curve;
+                 return r;
+               }};
+  return gap_of(ev, Model{});
+}
+}  // namespace detail
 
 }  // namespace afm::diagnose

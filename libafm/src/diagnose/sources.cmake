@@ -1,1 +1,2 @@
 list(APPEND AFM_SOURCES src/diagnose/diagnose.cpp)
+list(APPEND AFM_SOURCES src/diagnose/dem_check.cpp)
