@@ -237,6 +237,8 @@ void add_dem_json(nlohmann::json& j, const diagnose::DemCheck& d) {
     sj["pulloff_quasistatic_m"] = st.pulloff_quasistatic_m;
     sj["pulloff_dem_vs_quasistatic_pct"] =
         st.pulloff_quasistatic_m > 0.0 ? nlohmann::json(st.pulloff_agreement_pct) : nlohmann::json(nullptr);
+    sj["snap_off_shift_m"] = st.snap_off_shift_m;
+    sj["time_step_s"] = st.time_step_s;
     sj["unmapped"] = st.unmapped;
     sj["steps"] = st.steps;
     sj["wall_s"] = st.wall_s;
@@ -256,9 +258,9 @@ void print_dem_text(const diagnose::DemCheck& d) {
   for (const auto& st : d.stages) {
     std::string agreement = st.pulloff_quasistatic_m > 0.0 ? fmt::format("{:+.2f} %", st.pulloff_agreement_pct)
                                                            : std::string("n/a (no quasi-static pull-off)");
-    fmt::print("    {:<28} DEM gap {:.4g} nN RMS (quasi-static {:.4g} nN), pull-off DEM vs quasi-static {}, {} steps, "
-               "{:.2f} s{}\n",
-               st.label, st.gap.rms_nN, st.gap_quasistatic_nN, agreement, st.steps, st.wall_s,
+    fmt::print("    {:<28} DEM gap {:.4g} nN RMS (quasi-static {:.4g} nN), pull-off DEM vs quasi-static {}, snap-off "
+               "shift {:+.3g} nm, {} steps, {:.2f} s{}\n",
+               st.label, st.gap.rms_nN, st.gap_quasistatic_nN, agreement, st.snap_off_shift_m * 1e9, st.steps, st.wall_s,
                st.unmapped.empty() ? "" : fmt::format(" [not in the DEM: {}]", fmt::join(st.unmapped, "; ")));
   }
   for (const auto& n : d.notes) fmt::print("  DEM note: {}\n", n);

@@ -148,7 +148,11 @@ struct DemStage {
   double pulloff_dem_m = 0.0;         ///< sim::simple_pulloff of the DEM curve
   double pulloff_quasistatic_m = 0.0; ///< the same rule on the quasi-static curve of the stage
   double pulloff_agreement_pct = 0.0; ///< 100 (DEM - quasi-static) / quasi-static
+  /// z of the DEM's snap-off (its largest retract jump) minus the quasi-static one's: the
+  /// dynamic delay of the jump, which the gap sees where it exceeds a sample spacing.
+  double snap_off_shift_m = 0.0;
   std::vector<std::string> unmapped;  ///< parts of the stage the DEM does not carry (named)
+  double time_step_s = 0.0;           ///< this stage's (a Hertz contact changes it)
   std::size_t steps = 0;
   double wall_s = 0.0;
   ForceCurve curve;                   ///< the DEM curve (simulator frame, artefacts added)

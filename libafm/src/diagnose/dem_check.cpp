@@ -216,6 +216,16 @@ double interpolate(const Segment& s, double z) {
   return s.deflection[j - 1] + t * (s.deflection[j] - s.deflection[j - 1]);
 }
 
+// z (midpoint) of the largest jump between neighbouring retract samples.
+double snap_off_z(const ForceCurve& c) {
+  const Segment* r = c.find(SegmentKind::retract);
+  std::size_t best = 1;
+  for (std::size_t i = 1; i < r->size(); ++i)
+    if (std::fabs(r->deflection[i] - r->deflection[i - 1]) > std::fabs(r->deflection[best] - r->deflection[best - 1]))
+      best = i;
+  return 0.5 * (r->z_m[best] + r->z_m[best - 1]);
+}
+
 DemStage run_stage(const ForceCurve& measured, const Options& options, const sim::SimulationParameters& sp,
                    const std::vector<sim::Effect>& effects, const Planned& p, const DemCheckOptions& o) {
   DemStage st;
@@ -306,6 +316,8 @@ DemStage run_stage(const ForceCurve& measured, const Options& options, const sim
   st.pulloff_agreement_pct = st.pulloff_quasistatic_m > 0.0
                                  ? 100.0 * (st.pulloff_dem_m - st.pulloff_quasistatic_m) / st.pulloff_quasistatic_m
                                  : 0.0;
+  st.snap_off_shift_m = snap_off_z(st.curve) - snap_off_z(p.qs.curve);
+  st.time_step_s = dt;
   for (const auto& e : effects) st.effects.push_back(sim::effect_name(e));
   return st;
 }
