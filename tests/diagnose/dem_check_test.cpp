@@ -11,6 +11,7 @@
 #include "afm/error.hpp"
 #include "afm/io.hpp"
 #include "afm/simulate.hpp"
+#include "diagnose/hidden_effects.hpp"
 #include "test_support.hpp"
 
 namespace d = afm::diagnose;
@@ -20,24 +21,17 @@ namespace {
 
 // A 1 um sphere on a 1 N/m lever in dry air: smooth pull-off A R/(6 D0^2) = 6.8 nN.
 sim::SimulationParameters small_probe(std::uint64_t seed) {
-  sim::SimulationParameters p;
+  sim::SimulationParameters p = d::eval::pc_probe_in_air(seed, 0.05e-9, 2e-9);
   p.spring_constant_N_per_m = 1.0;
   p.tip_radius_m = 1e-6;
-  p.hamaker_J = 0.111e-20;
-  p.noise_m = 0.05e-9;
-  p.seed = seed;
-  p.baseline_offset_m = 2e-9;
   p.points = 400;
   p.start_gap_m = 20e-9;
   p.press_travel_m = 15e-9;
-  p.environment = "air";
   return p;
 }
 
 afm::ForceCurve measured(const sim::SimulationParameters& p, std::vector<sim::Effect> hidden) {
-  auto r = sim::simulate(p, hidden);
-  r.curve.meta.environment = p.environment;
-  return r.curve;
+  return sim::simulate(p, hidden).curve;
 }
 
 }  // namespace

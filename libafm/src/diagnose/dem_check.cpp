@@ -39,13 +39,6 @@ namespace afm::diagnose {
 
 namespace {
 
-template <class... Ts>
-struct overloaded : Ts... {
-  using Ts::operator()...;
-};
-template <class... Ts>
-overloaded(Ts...) -> overloaded<Ts...>;
-
 constexpr int kTip = 0, kPiezo = 1, kWall = 2;
 constexpr double kTipWallRestitution = 0.5;  // PulloffScenario's tip-wall default
 
@@ -111,63 +104,52 @@ StageSetup map_effects(const sim::SimulationParameters& sp, const std::vector<si
   const double range = sp.start_gap_m + sp.press_travel_m + sp.retract_beyond_m.value_or(0.0) +
                        sp.min_retract_beyond_m + 10e-6;
   for (const auto& e : effects) {
-    std::visit(overloaded{
-                   [&](const sim::Asperity& a) {
-                     if (a.model == sim::RoughnessModel::radius_fraction) vdw.radius_fraction = a.fraction;
-                     else vdw.asperity_radius_m = a.radius_m ? *a.radius_m : a.fraction * sp.tip_radius_m;
-                   },
-                   [&](const sim::DoubleLayer& d) {
-                     dem::DoubleLayerForce f;
-                     f.debye_length_m = d.debye_length();
-                     f.potential_i_V = d.tip_potential_V;
-                     f.potential_j_V = d.sample_potential_V;
-                     f.relative_permittivity = d.relative_permittivity;
-                     f.constant_charge = d.constant_charge;
-                     s.tip_wall.extras.push_back(f);
-                     if (sp.cutoff_distance_m != forces::kDefaultCutoff_m)
-                       s.unmapped.push_back(fmt::format(
-                           "double_layer: the DEM evaluates it no closer than {:.4g} m, the quasi-static model no "
-                           "closer than D0 = {:.4g} m",
-                           forces::kDefaultCutoff_m, sp.cutoff_distance_m));
-                   },
-                   [&](const sim::Capillary& c) {
-                     s.tip_wall.extras.push_back(
-                         dem::CapillaryForce{c.surface_tension_N_per_m, c.contact_angle_rad, c.volume_m3});
-                   },
-                   [&](const sim::ContactCompliance& c) {
-                     s.tip_wall.normal = dem::HertzNormal{c.reduced_modulus_Pa, kTipWallRestitution};
-                     // The DEM's time-step check skips Hertz contacts: resolve the Hertz
-                     // stiffness at the largest load (the press plus the adhesion).
-                     const double F = k * sp.press_travel_m - sim::surface_force(sp, effects, 0.0);
-                     const double overlap =
-                         std::cbrt(std::pow(3.0 * std::max(F, 1e-15) / (4.0 * c.reduced_modulus_Pa *
-                                                                        std::sqrt(sp.tip_radius_m)), 2.0));
-                     s.contact_k = forces::hertz_stiffness(c.reduced_modulus_Pa, sp.tip_radius_m, overlap);
-                   },
-                   [&](const sim::HydrodynamicDrag& h) {
-                     dem::DragForce d;
-                     // F = b v: at the DEM speed the viscosity is scaled so that the force
-                     // is the one at the measured speed.
-                     d.viscosity_Pa_s = h.viscosity_Pa_s * speed_ratio;
-                     d.drag_coefficient = h.drag_coefficient;
-                     d.range_m = range;
-                     s.tip_wall.extras.push_back(d);
-                     if (!h.wall_term)
-                       s.unmapped.push_back("hydrodynamic_drag without the R/D wall term: the DEM's drag always has it");
-                     if (sp.retract_speed_m_per_s && *sp.retract_speed_m_per_s != sp.speed_m_per_s)
-                       s.unmapped.push_back(
-                           "hydrodynamic_drag at a retract speed unlike the approach speed: the DEM drag is scaled "
-                           "to the approach speed on both segments");
-                   },
-                   [&](const sim::VirtualDeflection&) {},  // artefact: added to the signal
-                   [&](const sim::ThermalDrift& t) {
-                     if (t.gap_rate_m_per_s != 0.0)
-                       s.unmapped.push_back(
-                           "thermal_drift of the gap (sample motion): not in the DEM scenario (the deflection drift is "
-                           "added to the signal)");
-                   },
-               },
-               e);
+    if (const auto* a = std::get_if<sim::Asperity>(&e)) {
+      if (a->model == sim::RoughnessModel::radius_fraction) vdw.radius_fraction = a->fraction;
+      else vdw.asperity_radius_m = a->radius_m ? *a->radius_m : a->fraction * sp.tip_radius_m;
+    } else if (const auto* dl = std::get_if<sim::DoubleLayer>(&e)) {
+      dem::DoubleLayerForce f;
+      f.debye_length_m = dl->debye_length();
+      f.potential_i_V = dl->tip_potential_V;
+      f.potential_j_V = dl->sample_potential_V;
+      f.relative_permittivity = dl->relative_permittivity;
+      f.constant_charge = dl->constant_charge;
+      s.tip_wall.extras.push_back(f);
+      if (sp.cutoff_distance_m != forces::kDefaultCutoff_m)
+        s.unmapped.push_back(fmt::format(
+            "double_layer: the DEM evaluates it no closer than {:.4g} m, the quasi-static model no closer than D0 = "
+            "{:.4g} m",
+            forces::kDefaultCutoff_m, sp.cutoff_distance_m));
+    } else if (const auto* c = std::get_if<sim::Capillary>(&e)) {
+      s.tip_wall.extras.push_back(dem::CapillaryForce{c->surface_tension_N_per_m, c->contact_angle_rad, c->volume_m3});
+    } else if (const auto* cc = std::get_if<sim::ContactCompliance>(&e)) {
+      s.tip_wall.normal = dem::HertzNormal{cc->reduced_modulus_Pa, kTipWallRestitution};
+      // The DEM's time-step check skips Hertz contacts: resolve the Hertz stiffness at
+      // the largest load (the press plus the adhesion).
+      const double F = k * sp.press_travel_m - sim::surface_force(sp, effects, 0.0);
+      const double overlap = std::cbrt(
+          std::pow(3.0 * std::max(F, 1e-15) / (4.0 * cc->reduced_modulus_Pa * std::sqrt(sp.tip_radius_m)), 2.0));
+      s.contact_k = forces::hertz_stiffness(cc->reduced_modulus_Pa, sp.tip_radius_m, overlap);
+    } else if (const auto* h = std::get_if<sim::HydrodynamicDrag>(&e)) {
+      dem::DragForce dr;
+      // F = b v: at the DEM speed the viscosity is scaled so that the force is the one
+      // at the measured speed.
+      dr.viscosity_Pa_s = h->viscosity_Pa_s * speed_ratio;
+      dr.drag_coefficient = h->drag_coefficient;
+      dr.range_m = range;
+      s.tip_wall.extras.push_back(dr);
+      if (!h->wall_term)
+        s.unmapped.push_back("hydrodynamic_drag without the R/D wall term: the DEM's drag always has it");
+      if (sp.retract_speed_m_per_s && *sp.retract_speed_m_per_s != sp.speed_m_per_s)
+        s.unmapped.push_back(
+            "hydrodynamic_drag at a retract speed unlike the approach speed: the DEM drag is scaled to the approach "
+            "speed on both segments");
+    } else if (const auto* t = std::get_if<sim::ThermalDrift>(&e)) {
+      if (t->gap_rate_m_per_s != 0.0)
+        s.unmapped.push_back(
+            "thermal_drift of the gap (sample motion): not in the DEM scenario (the deflection drift is added to the "
+            "signal)");
+    }  // VirtualDeflection: an artefact, added to the signal
   }
   s.tip_wall.cohesion = vdw;
   return s;
