@@ -134,6 +134,11 @@ struct DemCheckOptions {
   /// The DEM speed: the tip settles to 1e-3 of a disturbance within this fraction of the
   /// measured sample spacing (see docs). Smaller = slower, more steps, closer to static.
   double settle_fraction = 0.5;
+  /// Within jump_window_samples measured sample spacings of the quasi-static snap-in and
+  /// snap-off the DEM runs this many times slower (the saddle-node there slows the
+  /// dynamics, so the DEM jump lags); 1 = off. Off when the stage has drag.
+  double jump_slowdown = 10.0;
+  double jump_window_samples = 3.0;
   double particle_density_kg_per_m3 = 3150.0;  ///< tip particle (thesis PC particle)
   double steps_per_contact = 50.0;              ///< dt = 0.9 t_c / this (MFiX: 50)
   void validate() const;

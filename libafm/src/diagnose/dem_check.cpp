@@ -155,13 +155,60 @@ StageSetup map_effects(const sim::SimulationParameters& sp, const std::vector<si
   return s;
 }
 
+// z (midpoint) of the largest jump between neighbouring samples of a segment.
+double jump_z(const ForceCurve& c, SegmentKind kind) {
+  const Segment* r = c.find(kind);
+  std::size_t best = 1;
+  for (std::size_t i = 1; i < r->size(); ++i)
+    if (std::fabs(r->deflection[i] - r->deflection[i - 1]) > std::fabs(r->deflection[best] - r->deflection[best - 1]))
+      best = i;
+  return 0.5 * (r->z_m[best] + r->z_m[best - 1]);
+}
+
+// One stretch of the piezo motion at one speed: approach (z rising) or retract.
+struct Leg {
+  bool approach = true;
+  double z_from = 0.0, z_to = 0.0, speed = 0.0;
+  std::size_t steps = 0, every = 1;  // steps, and steps between curve samples
+};
+
 struct Planned {
   sim::SimulationResult qs;            // quasi-static curve of the stage (artefacts included)
   std::vector<sim::Effect> physical;   // the effects the DEM carries as forces
   StageSetup setup;
   double dt = 0.0, speed = 0.0, z_max = 0.0, z_min = 0.0;
-  std::size_t n_app = 0, n_ret = 0;
+  std::vector<Leg> legs;
+  std::size_t steps = 0;
+  bool slowed = false;                 // slow windows around the jumps
 };
+
+// The legs from z_from to z_to at `speed`, at speed / slowdown within `half_width` of
+// z_jump (the quasi-static jump), sampled every `spacing` of z.
+void add_legs(Planned& p, bool approach, double z_from, double z_to, double z_jump, double half_width,
+              double slowdown, double spacing) {
+  std::vector<double> cuts = {z_from};
+  const double lo = std::min(z_from, z_to), hi = std::max(z_from, z_to);
+  const double a = std::clamp(z_jump - half_width, lo, hi), b = std::clamp(z_jump + half_width, lo, hi);
+  const bool window = slowdown > 1.0 && b > a;
+  if (window) {
+    cuts.push_back(approach ? a : b);
+    cuts.push_back(approach ? b : a);
+  }
+  cuts.push_back(z_to);
+  for (std::size_t i = 0; i + 1 < cuts.size(); ++i) {
+    Leg l;
+    l.approach = approach;
+    l.z_from = cuts[i];
+    l.z_to = cuts[i + 1];
+    l.speed = window && i == 1 ? p.speed / slowdown : p.speed;
+    const double travel = std::fabs(l.z_to - l.z_from);
+    if (!(travel > 0.0)) continue;
+    l.steps = static_cast<std::size_t>(std::llround(travel / (l.speed * p.dt)));
+    l.every = std::max<std::size_t>(1, static_cast<std::size_t>(std::llround(spacing / (l.speed * p.dt))));
+    p.steps += l.steps;
+    p.legs.push_back(l);
+  }
+}
 
 Planned plan_stage(const ForceCurve& measured, const sim::SimulationParameters& sp_in,
                    const std::vector<sim::Effect>& effects, const DemCheckOptions& o) {
@@ -181,8 +228,17 @@ Planned plan_stage(const ForceCurve& measured, const sim::SimulationParameters& 
   const Segment* ret = p.qs.curve.find(SegmentKind::retract);
   p.z_max = app->z_m.back();
   p.z_min = ret->z_m.back();
-  p.n_app = static_cast<std::size_t>(std::llround(p.z_max / (p.speed * p.dt)));
-  p.n_ret = static_cast<std::size_t>(std::llround((p.z_max - p.z_min) / (p.speed * p.dt)));
+  // Near a snap-in or snap-off the stable branch ends in a saddle-node where the dynamics
+  // slow down: the DEM runs slower there so that its jump lags less. Not with drag (its
+  // force is scaled to one speed).
+  const bool drag = std::any_of(effects.begin(), effects.end(),
+                                [](const sim::Effect& e) { return std::holds_alternative<sim::HydrodynamicDrag>(e); });
+  const double slowdown = drag ? 1.0 : o.jump_slowdown;
+  p.slowed = slowdown > 1.0;
+  const double half_width = o.jump_window_samples * measured_spacing(measured);
+  const double spacing = (2.0 * p.z_max - p.z_min) / static_cast<double>(std::max<std::size_t>(sp.points, 200));
+  add_legs(p, true, 0.0, p.z_max, jump_z(p.qs.curve, SegmentKind::approach), half_width, slowdown, spacing);
+  add_legs(p, false, p.z_max, p.z_min, jump_z(p.qs.curve, SegmentKind::retract), half_width, slowdown, spacing);
   return p;
 }
 
@@ -198,22 +254,12 @@ double interpolate(const Segment& s, double z) {
   return s.deflection[j - 1] + t * (s.deflection[j] - s.deflection[j - 1]);
 }
 
-// z (midpoint) of the largest jump between neighbouring retract samples.
-double snap_off_z(const ForceCurve& c) {
-  const Segment* r = c.find(SegmentKind::retract);
-  std::size_t best = 1;
-  for (std::size_t i = 1; i < r->size(); ++i)
-    if (std::fabs(r->deflection[i] - r->deflection[i - 1]) > std::fabs(r->deflection[best] - r->deflection[best - 1]))
-      best = i;
-  return 0.5 * (r->z_m[best] + r->z_m[best - 1]);
-}
-
 DemStage run_stage(const ForceCurve& measured, const Options& options, const sim::SimulationParameters& sp,
                    const std::vector<sim::Effect>& effects, const Planned& p, const DemCheckOptions& o) {
   DemStage st;
   st.unmapped = p.setup.unmapped;
   const double R = sp.tip_radius_m, m = tip_mass(sp, o), k = sp.effective_stiffness();
-  const double v = p.speed, dt = p.dt;
+  const double dt = p.dt;
 
   dem::Settings set;
   set.time_step_s = dt;
@@ -234,15 +280,11 @@ DemStage run_stage(const ForceCurve& measured, const Options& options, const sim
   const double z_tip = R + sp.start_gap_m + d0;
   const std::size_t i_tip = sys.add_particle(dem::Particle{{0, 0, z_tip}, {}, {}, R, m, kTip, false, {}, {}});
   const std::size_t i_piezo =
-      sys.add_particle(dem::Particle{{0, 0, z_tip + L - d0}, {0, 0, -v}, {}, R, m, kPiezo, true, {}, {}});
+      sys.add_particle(dem::Particle{{0, 0, z_tip + L - d0}, {}, {}, R, m, kPiezo, true, {}, {}});
   sys.add_bond(dem::Bond{i_tip, i_piezo, k, L, 2.0 * o.damping_ratio * std::sqrt(m * k)});
   sys.validate();  // the DEM's own contact-period check of dt (throws if violated)
 
   const double zp0 = std::as_const(sys).particles()[i_piezo].position_m.z;
-  const std::size_t points = std::max<std::size_t>(sp.points, 200);
-  const double travel = 2.0 * p.z_max - p.z_min;
-  const std::size_t every =
-      std::max<std::size_t>(1, static_cast<std::size_t>(std::llround(travel / static_cast<double>(points) / (v * dt))));
   Segment app, ret;
   app.kind = SegmentKind::approach;
   app.label = "extend";
@@ -254,21 +296,26 @@ DemStage run_stage(const ForceCurve& measured, const Options& options, const sim
     seg.z_m.push_back(zp0 - zp);
     seg.deflection.push_back(L - (zp - zt));
   };
-  auto segment = [&](Segment& seg, std::size_t n_steps) {
-    sample(seg);
-    for (std::size_t done = 0; done < n_steps;) {
-      const std::size_t n = std::min(every, n_steps - done);
+  const auto t0 = std::chrono::steady_clock::now();
+  sample(app);
+  bool retracting = false;
+  for (const Leg& l : p.legs) {
+    Segment& seg = l.approach ? app : ret;
+    if (!l.approach && !retracting) {
+      sample(ret);  // the retract starts where the approach ended
+      retracting = true;
+    }
+    // z = zp0 - zp rises on the approach: the piezo moves down (-z in the DEM frame).
+    sys.particles()[i_piezo].velocity_m_per_s = {0, 0, l.approach ? -l.speed : l.speed};
+    for (std::size_t done = 0; done < l.steps;) {
+      const std::size_t n = std::min(l.every, l.steps - done);
       sys.run(n);
       done += n;
       sample(seg);
     }
-  };
-  const auto t0 = std::chrono::steady_clock::now();
-  segment(app, p.n_app);
-  sys.particles()[i_piezo].velocity_m_per_s = {0, 0, v};
-  segment(ret, p.n_ret);
+  }
   st.wall_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
-  st.steps = p.n_app + p.n_ret;
+  st.steps = p.steps;
 
   // Measurement artefacts (virtual deflection, deflection drift): the quasi-static
   // simulator's own artefact term, its curve with them minus the curve without them.
@@ -288,7 +335,7 @@ DemStage run_stage(const ForceCurve& measured, const Options& options, const sim
   st.curve.meta.source_file = "DEM";
   st.curve.meta.instrument = "simulation";
   st.curve.meta.software = "libafm DEM (diagnose --model dem)";
-  st.curve.meta.extra["dem.speed_m_per_s"] = fmt::format("{:.10g}", v);
+  st.curve.meta.extra["dem.speed_m_per_s"] = fmt::format("{:.10g}", p.speed);
   st.curve.meta.extra["dem.time_step_s"] = fmt::format("{:.10g}", dt);
   st.curve.segments = {std::move(app), std::move(ret)};
 
@@ -298,7 +345,7 @@ DemStage run_stage(const ForceCurve& measured, const Options& options, const sim
   st.pulloff_agreement_pct = st.pulloff_quasistatic_m > 0.0
                                  ? 100.0 * (st.pulloff_dem_m - st.pulloff_quasistatic_m) / st.pulloff_quasistatic_m
                                  : 0.0;
-  st.snap_off_shift_m = snap_off_z(st.curve) - snap_off_z(p.qs.curve);
+  st.snap_off_shift_m = jump_z(st.curve, SegmentKind::retract) - jump_z(p.qs.curve, SegmentKind::retract);
   st.time_step_s = dt;
   for (const auto& e : effects) st.effects.push_back(sim::effect_name(e));
   return st;
@@ -324,6 +371,8 @@ void DemCheckOptions::validate() const {
   if (!(settle_fraction > 0.0 && settle_fraction <= 10.0)) bad("settle_fraction", settle_fraction, "0 < f <= 10");
   if (!(particle_density_kg_per_m3 > 0.0)) bad("particle_density_kg_per_m3", particle_density_kg_per_m3, "> 0");
   if (!(steps_per_contact >= 1.0)) bad("steps_per_contact", steps_per_contact, ">= 1");
+  if (!(jump_slowdown >= 1.0 && jump_slowdown <= 1000.0)) bad("jump_slowdown", jump_slowdown, "1 <= s <= 1000");
+  if (!(jump_window_samples >= 0.0)) bad("jump_window_samples", jump_window_samples, ">= 0");
 }
 
 DemPlan plan_dem_check(const ForceCurve& measured, const Result& result, const DemCheckOptions& options) {
@@ -334,7 +383,7 @@ DemPlan plan_dem_check(const ForceCurve& measured, const Result& result, const D
   out.time_step_s = p.dt;
   out.contact_stiffness_N_per_m = p.setup.contact_k;
   out.travel_m = 2.0 * p.z_max - p.z_min;
-  out.steps = p.n_app + p.n_ret;
+  out.steps = p.steps;
   return out;
 }
 
@@ -348,7 +397,7 @@ DemCheck dem_check(const ForceCurve& measured, const Options& options, const Res
   for (std::size_t s = 0; s < result.stage_parameters.size(); ++s) {
     plans.push_back(plan_stage(measured, result.stage_parameters[s], result.stage_effects[s], dem_options));
     const Planned& p = plans.back();
-    const std::size_t steps = p.n_app + p.n_ret;
+    const std::size_t steps = p.steps;
     if (steps > dem_options.max_steps)
       throw InvalidArgument(fmt::format(
           "DEM check: stage {} needs {} steps (piezo travel {:.4g} m at the quasi-static DEM speed {:.3g} m/s, time "
