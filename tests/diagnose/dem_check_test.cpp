@@ -74,7 +74,13 @@ TEST(DiagnoseDem, HiddenAsperityShrinksTheDemGapAndTheSmoothPulloffsAgree) {
   const double m = 3150.0 * 4.0 / 3.0 * M_PI * 1e-18;
   EXPECT_NEAR(check.time_step_s, 0.9 * M_PI * std::sqrt(m / 1000.0) / 50.0, 1e-6 * check.time_step_s);
   EXPECT_EQ(check.steps, base.steps + after.steps);
-  EXPECT_GT(check.steps, 0u);
+  EXPECT_EQ(d::plan_dem_check(c, r).steps, base.steps);
+  // The quasi-static DEM speed: the critically damped tip settles (t_s = 9.23/omega) within
+  // half a measured sample spacing dz: v = 0.5 dz omega / 9.23.
+  const auto* app = c.find(afm::SegmentKind::approach);
+  const double dz = (app->z_m.back() - app->z_m.front()) / static_cast<double>(app->size() - 1);
+  EXPECT_NEAR(check.speed_m_per_s, 0.5 * dz * std::sqrt(1.0 / m) / 9.23, 1e-9 * check.speed_m_per_s);
+  EXPECT_DOUBLE_EQ(check.measured_speed_m_per_s, 1e-6);
 }
 
 TEST(DiagnoseDem, RefusesARunLongerThanTheStepLimit) {
