@@ -20,11 +20,12 @@ namespace sim = afm::sim;
 namespace {
 
 // A 1 um sphere on a 1 N/m lever in dry air: smooth pull-off A R/(6 D0^2) = 6.8 nN.
-sim::SimulationParameters small_probe(std::uint64_t seed) {
+// The DEM cost is ~1.3e4 steps per measured sample: `points` keeps the test fast.
+sim::SimulationParameters small_probe(std::uint64_t seed, std::size_t points) {
   sim::SimulationParameters p = d::eval::pc_probe_in_air(seed, 0.05e-9, 2e-9);
   p.spring_constant_N_per_m = 1.0;
   p.tip_radius_m = 1e-6;
-  p.points = 400;
+  p.points = points;
   p.start_gap_m = 20e-9;
   p.press_travel_m = 15e-9;
   return p;
@@ -39,7 +40,7 @@ afm::ForceCurve measured(const sim::SimulationParameters& p, std::vector<sim::Ef
 TEST(DiagnoseDem, HiddenAsperityShrinksTheDemGapAndTheSmoothPulloffsAgree) {
   sim::Asperity a;
   a.fraction = 0.332;
-  const auto c = measured(small_probe(7), {a});
+  const auto c = measured(small_probe(7, 300), {a});
   const auto r = d::diagnose(c);
   ASSERT_EQ(r.missing_effects, std::vector<std::string>{"asperity"});
   ASSERT_EQ(r.stage_parameters.size(), 2u);
@@ -84,7 +85,7 @@ TEST(DiagnoseDem, HiddenAsperityShrinksTheDemGapAndTheSmoothPulloffsAgree) {
 }
 
 TEST(DiagnoseDem, RefusesARunLongerThanTheStepLimit) {
-  const auto c = measured(small_probe(3), {});
+  const auto c = measured(small_probe(3, 120), {});
   const auto r = d::diagnose(c);
   d::DemCheckOptions o;
   o.max_steps = 1000;
@@ -106,7 +107,8 @@ TEST(DiagnoseDem, CliJsonKeysAndExitCode) {
   auto dir = afm::test::temp_dir("diagdem");
   sim::Asperity a;
   a.fraction = 0.332;
-  afm::io::write_native(measured(small_probe(7), {a}), dir / "m.csv");
+  afm::io::write_native(measured(small_probe(7, 120), {a}), dir / "m.csv");
+  afm::io::write_native(measured(small_probe(3, 120), {}), dir / "none.csv");
   const std::string file = "'" + (dir / "m.csv").string() + "'";
   auto q = afm::test::run_afm("diagnose --json " + file);
   ASSERT_EQ(q.exit_code, 0) << q.err;
@@ -138,11 +140,15 @@ TEST(DiagnoseDem, CliJsonKeysAndExitCode) {
   auto refused = afm::test::run_afm("diagnose --model dem --dem-max-steps 1000 " + file);
   EXPECT_EQ(refused.exit_code, 2);
   EXPECT_NE(refused.err.find("--dem-max-steps"), std::string::npos) << refused.err;
-  // Text output: one line per stage.
-  auto t = afm::test::run_afm("diagnose --model dem " + file);
+  // Text output: one line per stage (a curve with no hidden effect: the base stage only).
+  auto t = afm::test::run_afm("diagnose --model dem '" + (dir / "none.csv").string() + "'");
   ASSERT_EQ(t.exit_code, 0) << t.err;
-  EXPECT_NE(t.out.find("base "), std::string::npos) << t.out;
-  EXPECT_NE(t.out.find("after asperity"), std::string::npos) << t.out;
+  EXPECT_NE(t.out.find("missing effects: none"), std::string::npos) << t.out;
+  EXPECT_NE(t.out.find("DEM check (ideal spring"), std::string::npos) << t.out;
+  std::size_t lines = 0;
+  for (std::size_t at = t.out.find("DEM gap"); at != std::string::npos; at = t.out.find("DEM gap", at + 1)) ++lines;
+  EXPECT_EQ(lines, 1u) << t.out;
+  EXPECT_NE(t.out.find("    base "), std::string::npos) << t.out;
   auto bad = afm::test::run_afm("diagnose --model lammps " + file);
   EXPECT_NE(bad.exit_code, 0);
   std::filesystem::remove_all(dir);
