@@ -137,11 +137,12 @@ TEST(DiagnoseDem, CliJsonKeysAndExitCode) {
   EXPECT_LT(std::fabs(j["dem"]["stages"][0]["pulloff_dem_vs_quasistatic_pct"].get<double>()), 1.5);
 
   // A step limit below the run: exit code 2 (input error) naming the limit.
-  auto refused = afm::test::run_afm("diagnose --model dem --dem-max-steps 1000 " + file);
+  // (--candidates asperity: one candidate keeps these two runs short.)
+  auto refused = afm::test::run_afm("diagnose --model dem --candidates asperity --dem-max-steps 1000 " + file);
   EXPECT_EQ(refused.exit_code, 2);
   EXPECT_NE(refused.err.find("--dem-max-steps"), std::string::npos) << refused.err;
   // Text output: one line per stage (a curve with no hidden effect: the base stage only).
-  auto t = afm::test::run_afm("diagnose --model dem '" + (dir / "none.csv").string() + "'");
+  auto t = afm::test::run_afm("diagnose --model dem --candidates asperity '" + (dir / "none.csv").string() + "'");
   ASSERT_EQ(t.exit_code, 0) << t.err;
   EXPECT_NE(t.out.find("missing effects: none"), std::string::npos) << t.out;
   EXPECT_NE(t.out.find("DEM check (ideal spring"), std::string::npos) << t.out;
