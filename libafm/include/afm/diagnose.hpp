@@ -149,7 +149,7 @@ struct DemStage {
   std::string label;                  ///< "base", "after asperity", ...
   std::vector<std::string> effects;   ///< the stage's effects
   Gap gap;                            ///< the DEM curve's gap (same code as the quasi-static one)
-  double gap_quasistatic_nN = 0.0;    ///< the diagnosis' gap of the same stage
+  double gap_quasistatic_nN = 0.0;    ///< the quasi-static gap of the stage on this curve (= the diagnosis' for one curve)
   double pulloff_dem_m = 0.0;         ///< sim::simple_pulloff of the DEM curve
   double pulloff_quasistatic_m = 0.0; ///< the same rule on the quasi-static curve of the stage
   double pulloff_agreement_pct = 0.0; ///< 100 (DEM - quasi-static) / quasi-static

@@ -340,6 +340,8 @@ DemStage run_stage(const ForceCurve& measured, const Options& options, const sim
   st.curve.segments = {std::move(app), std::move(ret)};
 
   st.gap = detail::gap_of_model_curve(measured, options, st.curve);
+  // The quasi-static gap of the same curve by the same code (for a batch: of this curve).
+  st.gap_quasistatic_nN = detail::gap_of_model_curve(measured, options, p.qs.curve).rms_nN;
   st.pulloff_dem_m = sim::simple_pulloff(st.curve).pulloff_deflection_m;
   st.pulloff_quasistatic_m = sim::simple_pulloff(p.qs.curve).pulloff_deflection_m;
   st.pulloff_agreement_pct = st.pulloff_quasistatic_m > 0.0
@@ -414,7 +416,6 @@ DemCheck dem_check(const ForceCurve& measured, const Options& options, const Res
     DemStage st = run_stage(measured, options, result.stage_parameters[s], result.stage_effects[s], plans[s],
                             dem_options);
     st.label = s == 0 ? "base" : "after " + result.steps[s - 1].effect;
-    st.gap_quasistatic_nN = s == 0 ? result.initial.rms_nN : result.steps[s - 1].gap_after.rms_nN;
     out.steps += st.steps;
     out.stages.push_back(std::move(st));
   }
