@@ -7,6 +7,7 @@
 #include <map>
 #include <sstream>
 
+#include <fmt/format.h>
 #include <nlohmann/json.hpp>
 
 #include "afm/adhesion.hpp"
@@ -215,4 +216,22 @@ TEST(PulloffCli, CsvAndSingleFilePipeline) {
   const json one = run_json(f);
   const json one_t1 = run_json(f + " --threads 1");
   EXPECT_EQ(one["curves"][0]["pulloff_deflection_m"], one_t1["curves"][0]["pulloff_deflection_m"]);
+}
+
+TEST(PulloffCli, OneCurveHasNoSpreadInsteadOfAZeroInterval) {
+  // n = 1: the mean is the curve's pull-off; SD and interval are undefined (null in the
+  // JSON), and the text says so instead of printing "SD 0.00, +- 0.00".
+  const std::string f = "'" + (afm::test::source_dir() / "data/thesis-campaign/mica_001.csv.gz").string() + "'";
+  const json one = run_json(f);
+  const auto& g = one["groups"][0];
+  ASSERT_EQ(g["n"], 1);
+  EXPECT_EQ(g["mean_deflection_m"], one["curves"][0]["pulloff_deflection_m"]);
+  EXPECT_TRUE(g["ci95_deflection_m"].is_null());
+  auto text = afm::test::run_afm("pulloff " + f + " --quiet");
+  ASSERT_EQ(text.exit_code, 0) << text.err;
+  EXPECT_NE(text.out.find(fmt::format("pull-off deflection: mean {:.2f} nm, no SD or interval from one curve",
+                                      g["mean_deflection_m"].get<double>() * 1e9)),
+            std::string::npos)
+      << text.out;
+  EXPECT_EQ(text.out.find("+- 0.00"), std::string::npos) << text.out;
 }

@@ -409,11 +409,17 @@ int run_pulloff(const PulloffCmdOptions& o) {
       fmt::print("\n{}: n = {}{}\n", g.key, g.deflection.n,
                  g.rejected > 0 ? fmt::format(" ({} rejected)", g.rejected) : "");
       if (g.deflection.n == 0) continue;
-      fmt::print("  pull-off deflection: mean {:.2f} nm, SD {:.2f} nm, 95 % interval +- {:.2f} nm\n",
-                 g.deflection.mean / units::nm, g.deflection.sd / units::nm, g.deflection.ci95 / units::nm);
+      // One curve has no spread: its SD and interval are undefined, not zero (the JSON and
+      // CSV leave them null/empty too).
+      auto spread = [](const auto& s, double unit, const char* u) {
+        return s.n > 1 ? fmt::format("SD {:.2f} {}, 95 % interval +- {:.2f} {}", s.sd / unit, u, s.ci95 / unit, u)
+                       : std::string("no SD or interval from one curve");
+      };
+      fmt::print("  pull-off deflection: mean {:.2f} nm, {}\n", g.deflection.mean / units::nm,
+                 spread(g.deflection, units::nm, "nm"));
       if (g.force.n > 0)
-        fmt::print("  pull-off force:      mean {:.2f} nN, SD {:.2f} nN, 95 % interval +- {:.2f} nN\n",
-                   g.force.mean / units::nN, g.force.sd / units::nN, g.force.ci95 / units::nN);
+        fmt::print("  pull-off force:      mean {:.2f} nN, {}\n", g.force.mean / units::nN,
+                   spread(g.force, units::nN, "nN"));
       fmt::print("  spring constant {}, tip radius {}\n", human(g.k_mean, 1.0, "N/m"),
                  human(g.r_mean, units::nm, "nm"));
       fmt::print("  populations: {} ({})\n", g.mixture.components, g.mixture.reason);
