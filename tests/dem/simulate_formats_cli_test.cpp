@@ -145,6 +145,16 @@ TEST(SimulateFormats, FormatFromExtensionAndBadFormat) {
   EXPECT_EQ(slurp(csv).rfind("# afm-curve: 1\n", 0), 0u);
   const auto bad = run_afm("simulate -o '" + csv + "' --format hdf5");
   EXPECT_EQ(bad.exit_code, 1);
+  // The command's defaults make a curve the analyses accept as it is: afm pulloff finds
+  // its approach baseline (a 10 nm approach was rejected as baseline_too_short) and the
+  // simulated pull-off, in both formats.
+  for (const auto& f : {txt, csv}) {
+    const auto pj = json_ok(run_afm("pulloff '" + f + "' --json"), "pulloff of a default simulated curve");
+    ASSERT_EQ(pj["curves"].size(), 1u);
+    EXPECT_EQ(pj["curves"][0]["ok"], true) << pj["curves"][0]["flags"].dump();
+    EXPECT_NEAR(pj["curves"][0]["pulloff_deflection_m"].get<double>(), sc["pulloff_deflection_m"].get<double>(),
+                0.002 * sc["pulloff_deflection_m"].get<double>());
+  }
   std::filesystem::remove_all(dir);
 }
 

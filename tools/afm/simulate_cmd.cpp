@@ -20,6 +20,8 @@ namespace afm::cli {
 
 namespace {
 
+constexpr double kDefaultStartGap_m = 100e-9;  // see run(): the command default of --start-gap
+
 struct SimulateOptions {
   std::string output;
   std::string format;  // "native" | "jpk-text"; empty = by the output's extension
@@ -76,7 +78,10 @@ int run_simulate(const SimulateOptions& o) {
   if (!o.outer_cutoff.empty()) p.outer_cutoff_m = q(o.outer_cutoff, d::length, "--outer-cutoff", "nm");
   if (!o.speed.empty()) p.speed_m_per_s = q(o.speed, d::velocity, "--speed", "um/s");
   if (!o.retract_speed.empty()) p.retract_speed_m_per_s = q(o.retract_speed, d::velocity, "--retract-speed", "um/s");
-  if (!o.start_gap.empty()) p.start_gap_m = q(o.start_gap, d::length, "--start-gap", "nm");
+  // The command's default approach starts 100 nm out (the library's 10 nm is the thesis
+  // DEM set-up): enough free approach for the analyses' baseline fit (afm pulloff rejects
+  // a 10 nm approach of 2000 points as baseline_too_short).
+  p.start_gap_m = o.start_gap.empty() ? kDefaultStartGap_m : q(o.start_gap, d::length, "--start-gap", "nm");
   if (!o.press_travel.empty()) p.press_travel_m = q(o.press_travel, d::length, "--press-travel", "nm");
   if (!o.retract_beyond.empty()) p.retract_beyond_m = q(o.retract_beyond, d::length, "--retract-beyond", "nm");
   if (!o.contact_stiffness.empty())
@@ -213,7 +218,7 @@ void setup_simulate(CLI::App& app) {
   m->add_option("--speed", o->speed, "Piezo speed (bare: um/s; default 1)");
   m->add_option("--retract-speed", o->retract_speed, "Retract speed if different (bare: um/s)");
   m->add_option("--points", o->points, "Points per curve, approach + retract (default 2000)");
-  m->add_option("--start-gap", o->start_gap, "Undeflected gap at the start (bare: nm; default 10)");
+  m->add_option("--start-gap", o->start_gap, "Undeflected gap at the start (bare: nm; default 100)");
   m->add_option("--press-travel", o->press_travel, "Travel beyond contact (bare: nm; default 20)");
   m->add_option("--retract-beyond", o->retract_beyond, "Retract past the start by (bare: nm; default automatic)");
   m->add_option("--contact-stiffness", o->contact_stiffness, "Linear tip-sample contact stiffness (bare: N/m; default rigid)");
