@@ -213,7 +213,7 @@ void setup_diagnose(CLI::App& app) {
   sub->add_option("--min-delta-bic", o->min_delta_bic, "BIC decrease an effect must bring (default 10)");
   sub->add_flag("--json", o->json, "JSON output");
   sub->add_option("--dem-max-steps", o->dem_max_steps,
-                  "--model dem: refuse a stage whose DEM run needs more time steps (default 5e7)");
+                  "--model dem: refuse a stage whose DEM run needs more time steps (default 2e8)");
   sub->add_option("--plot", o->plot, "Also draw measured vs model per stage with residuals (.svg or .png; first curve)");
   sub->footer(kExitCodesHelp);
   set_action(sub, [o] { return run_diagnose(*o); });

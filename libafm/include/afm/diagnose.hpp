@@ -132,7 +132,7 @@ Result diagnose(std::span<const ForceCurve> measured, const Options& options = {
 
 struct DemCheckOptions {
   /// Refuse (InvalidArgument naming the count) when one stage's run would need more steps.
-  std::size_t max_steps = 50'000'000;
+  std::size_t max_steps = 200'000'000;  // about 6 s of DEM at 30 ns per step
   /// Tip-wall linear contact stiffness / k (the quasi-static base contact is rigid; the
   /// DEM's ideal-spring default is 1000 k: contact slope 0.1 % softer).
   double contact_stiffness_ratio = 1000.0;
