@@ -124,6 +124,13 @@ TEST(DemPulloff, SmoothSphereWallIsDmt) {
   EXPECT_NEAR(r.pulloff_force_N / F, 1.0, 0.005);
   EXPECT_GT(r.snap_in_force_N, 0.0);
   EXPECT_LT(r.snap_in_force_N, r.pulloff_force_N);
+  // The run starts in equilibrium: the spring's deflection d0 (negative: toward the
+  // sample) balances the vdW attraction at the gap it leaves, k d0 = F(start gap + d0).
+  const double d0 = r.curve.segments[0].deflection.front();
+  const double F0 = forces::mfix_vdw_sphere_wall_force(s.hamaker_tip_sample_J, 10e-6, s.start_gap_m + d0,
+                                                       s.inner_cutoff_m, s.outer_cutoff_m, 0.0);
+  EXPECT_LT(d0, 0.0);
+  EXPECT_NEAR(d0, F0 / s.cantilever_stiffness_N_per_m, 1e-6 * std::abs(d0));
 }
 
 TEST(DemPulloff, CurveConventionsAndMetadata) {

@@ -202,7 +202,7 @@ PulloffRun run_pulloff(const PulloffScenario& s) {
   } else {
     L_free = 4.0 * R;
     i_tip = sys.add_particle(Particle{{0, 0, z_tip}, {}, {}, R, m, kTip, false, {}, {}});
-    i_piezo = sys.add_particle(Particle{{0, 0, z_tip + L_free + F0 / s.cantilever_stiffness_N_per_m}, {0, 0, -v}, {}, R,
+    i_piezo = sys.add_particle(Particle{{0, 0, z_tip + L_free - F0 / s.cantilever_stiffness_N_per_m}, {0, 0, -v}, {}, R,
                                         m, kPiezo, true, {}, {}});
     const double c = 2.0 * s.spring_damping_ratio * std::sqrt(m * s.cantilever_stiffness_N_per_m);
     sys.add_bond(Bond{i_tip, i_piezo, s.cantilever_stiffness_N_per_m, L_free, c});
