@@ -86,6 +86,21 @@ TEST(Diagnose, NoHiddenEffectGivesNoMissingEffect) {
   }
 }
 
+TEST(Diagnose, AMissingPiezoSpeedIsNamedNotAssumedSilently) {
+  auto c = measured(pc_probe(11), {});
+  d::Options o;
+  o.candidates = {"asperity"};
+  auto has_note = [](const d::Result& r) {
+    return std::any_of(r.notes.begin(), r.notes.end(), [](const std::string& n) {
+      return n.find("1 of 1 curves give no piezo speed: 1 um/s assumed") != std::string::npos;
+    });
+  };
+  EXPECT_FALSE(has_note(d::diagnose(c, o)));
+  c.meta.velocity_m_per_s.reset();
+  c.meta.retract_velocity_m_per_s.reset();
+  EXPECT_TRUE(has_note(d::diagnose(c, o)));
+}
+
 TEST(Diagnose, ThesisAsperityContactOfThePcParticle) {
   sim::Asperity a;
   a.fraction = 0.332;  // thesis: contact radius 33.2 % of the particle radius

@@ -742,6 +742,10 @@ double mean_residual(const Evaluator& ev, const Model& m, Region region) {
 }
 
 // ---------------------------------------------------------------- preparation
+// A curve without a piezo speed in its metadata is simulated at this speed; diagnose()
+// says so in the notes (drag forces and drift rates scale with it).
+constexpr double kAssumedSpeed_m_per_s = 1e-6;
+
 Prepared prepare(const ForceCurve& c, const Options& o) {
   Prepared p;
   p.src = &c;
@@ -782,7 +786,7 @@ Prepared prepare(const ForceCurve& c, const Options& o) {
   // segments have one and it runs forward over the whole curve, else piezo travel over
   // speed (the simulator's own clock, no dwell). Its origin is immaterial (the offset).
   {
-    const double v_app = c.meta.velocity_m_per_s.value_or(1e-6);
+    const double v_app = c.meta.velocity_m_per_s.value_or(kAssumedSpeed_m_per_s);
     const double v_ret = c.meta.retract_velocity_m_per_s.value_or(v_app);
     bool from_file = sa.time_s.size() == sa.size() && sr.time_s.size() == sr.size();
     if (from_file) {
@@ -847,7 +851,7 @@ Prepared prepare(const ForceCurve& c, const Options& o) {
   b.tip_radius_m = *c.meta.tip_radius_m;
   b.hamaker_J = c.meta.hamaker_J.value_or(1e-20);
   b.cutoff_distance_m = c.meta.cutoff_distance_m.value_or(forces::kDefaultCutoff_m);
-  b.speed_m_per_s = c.meta.velocity_m_per_s.value_or(1e-6);
+  b.speed_m_per_s = c.meta.velocity_m_per_s.value_or(kAssumedSpeed_m_per_s);
   if (c.meta.retract_velocity_m_per_s) b.retract_speed_m_per_s = *c.meta.retract_velocity_m_per_s;
   // The model covers the measured z range with a margin at both ends: the fitted piezo
   // shift moves the measured range in the model's frame, by several nm when a soft
@@ -958,6 +962,12 @@ Result diagnose(std::span<const ForceCurve> measured, const Options& options) {
   std::vector<Prepared> curves;
   curves.reserve(measured.size());
   for (const auto& c : measured) curves.push_back(prepare(c, options));
+  const auto no_speed = std::count_if(measured.begin(), measured.end(),
+                                      [](const ForceCurve& c) { return !c.meta.velocity_m_per_s; });
+  if (no_speed > 0)
+    res.notes.push_back(fmt::format("{} of {} curves give no piezo speed: {} um/s assumed (drag forces and drift rates "
+                                    "scale with it)",
+                                    no_speed, measured.size(), kAssumedSpeed_m_per_s / 1e-6));
   const bool liquid = curves.front().liquid;
   // Noise of the force residual (nN rms per sample) over the batch.
   double noise_nN = 0.0;
