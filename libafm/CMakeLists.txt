@@ -24,11 +24,10 @@ target_link_libraries(afm
           tomlplusplus::tomlplusplus PkgConfig::LIBZIP ZLIB::ZLIB PkgConfig::HDF5
           PkgConfig::CRYPTO)
 target_compile_definitions(afm PRIVATE AFM_VERSION="${PROJECT_VERSION}")
-# Calls inside the library bind to its own definitions instead of going through the PLT
-# (no interposition of exported symbols), so the compiler may inline them. Without it
-# every member of an exported class (e.g. the DEM's System::Impl, whose step calls its
-# force loop each time step) is an out-of-line PLT call: the thesis DEM run took 1.5x
-# as long (bench/dem_bench.cpp).
+# The library's exported functions are not interposed by other objects, so the compiler
+# may inline calls between them (by default GCC must not inline a function with default
+# visibility into its callers in a shared library). Part of the DEM step speed-up of
+# docs/dem.md "Bench", together with the hidden System::Impl.
 if(CMAKE_CXX_COMPILER_ID MATCHES "GNU|Clang")
   target_compile_options(afm PRIVATE -fno-semantic-interposition)
 endif()

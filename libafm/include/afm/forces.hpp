@@ -137,6 +137,13 @@ T linear_spring_dashpot_force(const T& k_n_N_per_m, const T& eta_n_N_s_per_m, co
   return k_n_N_per_m * overlap_m + eta_n_N_s_per_m * overlap_rate_m_per_s;
 }
 
+/// Mass of a solid sphere, m = rho (4/3) pi R^3 (the DEM particles and the AFM tip
+/// particle; thesis section 5.3.1).
+template <class T>
+T sphere_mass(const T& density_kg_per_m3, const T& R_m) {
+  return density_kg_per_m3 * 4.0 / 3.0 * kPi * R_m * R_m * R_m;
+}
+
 /// Duration of an undamped linear-spring contact, t_c = pi sqrt(m_eff / k_n) (half the
 /// oscillation period; the scale the DEM time step must resolve, MFiX recommends
 /// dt <= t_c / 50).

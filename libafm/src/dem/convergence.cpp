@@ -29,8 +29,7 @@ ConvergenceStudy convergence_study(const PulloffScenario& base_in, const std::ve
     PulloffScenario s = base;
     s.piezo_tip_stiffness_N_per_m = K;
     // Keep the tip-wall contact (k_n = 2K) resolved: dt <= t_c/50 (MFiX), with a 10 % margin.
-    const double R = 0.5 * s.particle_diameter_m;
-    const double m = s.particle_density_kg_per_m3 * 4.0 / 3.0 * forces::kPi * R * R * R;
+    const double m = forces::sphere_mass(s.particle_density_kg_per_m3, 0.5 * s.particle_diameter_m);
     const double limit = forces::contact_duration(m, s.contact_stiffness()) / 50.0;
     s.time_step_s = std::min(s.time_step_s, 0.9 * limit);
     const PulloffRun r = run_pulloff(s);

@@ -28,10 +28,7 @@ constexpr int kPiezo = 0, kSpring = 1, kTip = 2, kWall = 3;
 }
 
 double radius(const PulloffScenario& s) { return 0.5 * s.particle_diameter_m; }
-double mass(const PulloffScenario& s) {
-  const double R = radius(s);
-  return s.particle_density_kg_per_m3 * 4.0 / 3.0 * forces::kPi * R * R * R;
-}
+double mass(const PulloffScenario& s) { return forces::sphere_mass(s.particle_density_kg_per_m3, radius(s)); }
 double series2(double a, double b) { return 1.0 / (1.0 / (2.0 * a) + 1.0 / (2.0 * b)); }
 
 VdwCohesion tip_sample_cohesion(const PulloffScenario& s) {

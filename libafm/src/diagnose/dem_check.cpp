@@ -63,8 +63,7 @@ std::vector<sim::Effect> physical_effects(const std::vector<sim::Effect>& effect
 }
 
 double tip_mass(const sim::SimulationParameters& sp, const DemCheckOptions& o) {
-  const double R = sp.tip_radius_m;
-  return o.particle_density_kg_per_m3 * 4.0 / 3.0 * forces::kPi * R * R * R;
+  return forces::sphere_mass(o.particle_density_kg_per_m3, sp.tip_radius_m);
 }
 
 // Settling time of the tip on its spring to 1e-3 of a disturbance (see the file comment).
@@ -220,7 +219,8 @@ Planned plan_stage(const ForceCurve& measured, const sim::SimulationParameters& 
   p.physical = physical_effects(effects);
   const double k = sp.effective_stiffness(), m = tip_mass(sp, o);
   const double omega = std::sqrt(k / m);
-  p.speed = o.settle_fraction * measured_spacing(measured) / settle_time(omega, o.damping_ratio);
+  const double dz = measured_spacing(measured);
+  p.speed = o.settle_fraction * dz / settle_time(omega, o.damping_ratio);
   p.setup = map_effects(sp, effects, o, sp.speed_m_per_s / p.speed);
   const double tc = std::min(forces::contact_duration(m, p.setup.contact_k), forces::contact_duration(m, k));
   p.dt = 0.9 * tc / o.steps_per_contact;
@@ -235,7 +235,7 @@ Planned plan_stage(const ForceCurve& measured, const sim::SimulationParameters& 
                                 [](const sim::Effect& e) { return std::holds_alternative<sim::HydrodynamicDrag>(e); });
   const double slowdown = drag ? 1.0 : o.jump_slowdown;
   p.slowed = slowdown > 1.0;
-  const double half_width = o.jump_window_samples * measured_spacing(measured);
+  const double half_width = o.jump_window_samples * dz;
   const double spacing = (2.0 * p.z_max - p.z_min) / static_cast<double>(std::max<std::size_t>(sp.points, 200));
   add_legs(p, true, 0.0, p.z_max, jump_z(p.qs.curve, SegmentKind::approach), half_width, slowdown, spacing);
   add_legs(p, false, p.z_max, p.z_min, jump_z(p.qs.curve, SegmentKind::retract), half_width, slowdown, spacing);
