@@ -24,8 +24,8 @@ std::string q(const fs::path& p) {
 std::string sample() { return q(afm::test::source_dir() / "data" / "samples" / "silica-sample.csv"); }
 std::string setpoint() { return q(afm::test::source_dir() / "data" / "friction" / "pc_pc_dry_air.csv"); }
 
-const std::string kHamaker = "hamaker --deflection 10nm --k 0.4N/m --radius 20nm --no-mc";
-const std::string kTabor = "tabor --hamaker 12.8e-20J --radius 35nm --E1 70.7GPa --nu1 0.17 --E2 280GPa --nu2 0.27";
+const std::string kHamaker = "hamaker --deflection 10nm --spring-constant 0.4N/m --tip-radius 20nm --no-mc";
+const std::string kTabor = "tabor --hamaker 12.8e-20J --tip-radius 35nm --E1 70.7GPa --nu1 0.17 --E2 280GPa --nu2 0.27";
 
 // Exit 1, the option named, the word "range" (or "empty"), no internal struct::field name.
 void expect_usage_error(const std::string& args, const std::string& flag, const std::string& word = "outside the range") {
@@ -50,17 +50,17 @@ TEST(OptionRanges, TheBaseCommandsRun) {
 
 TEST(OptionRanges, TheIssueExamplesAreUsageErrorsNamingTheOption) {
   // Was: c = inf, "0.00 +- 0.00" and "GUM validated".
-  expect_usage_error("hamaker --deflection 10nm --k 0.4N/m --radius 1e308nm", "--radius: 1e308nm is outside the range > 100 pm .. 1 mm (a tip or asperity radius)");
+  expect_usage_error("hamaker --deflection 10nm --spring-constant 0.4N/m --tip-radius 1e308nm", "--tip-radius: 1e308nm is outside the range > 100 pm .. 1 mm (a tip radius)");
   // Was: a 1 m deflection taken as given.
-  expect_usage_error("hamaker --deflection 1e9nm --k 0.4N/m --radius 20nm --no-mc",
+  expect_usage_error("hamaker --deflection 1e9nm --spring-constant 0.4N/m --tip-radius 20nm --no-mc",
                      "--deflection: 1e9nm is outside the range > 0 m .. 100 um (a pull-off deflection)");
   expect_usage_error("friction setpoint " + setpoint() + " --cantilever-length 1e308um", "--cantilever-length");
   // Was: silently ignored.
   expect_usage_error("pulloff " + sample() + " --spring-constant ''", "--spring-constant: empty value", "empty");
   // Was: "HamakerRequest::deflection_m" / "ElasticPair::nu1".
-  expect_usage_error("hamaker --deflection -5nm --k 0.4N/m --radius 20nm --no-mc", "--deflection");
+  expect_usage_error("hamaker --deflection -5nm --spring-constant 0.4N/m --tip-radius 20nm --no-mc", "--deflection");
   expect_usage_error(kTabor + " --nu1 0.7", "--nu1: 0.7 is outside the range > -1 .. < 0.5 (a Poisson ratio)");
-  expect_usage_error("tabor --hamaker 12.8e-20J --radius 35nm --E1 70.7GPa --nu1 0.17 --E2 280GPa --nu2 -3",
+  expect_usage_error("tabor --hamaker 12.8e-20J --tip-radius 35nm --E1 70.7GPa --nu1 0.17 --E2 280GPa --nu2 -3",
                      "--nu2");
   // Was: exit 2, blamed on the data file.
   expect_usage_error("friction setpoint " + setpoint() + " --z-sensitivity -5nm/V",
@@ -69,8 +69,8 @@ TEST(OptionRanges, TheIssueExamplesAreUsageErrorsNamingTheOption) {
 
 TEST(OptionRanges, ABoundaryValueIsAcceptedAndJustPastItIsNot) {
   // --deflection: (0, 100 um]. 100 um is accepted (the result may be odd, the value is legal).
-  EXPECT_EQ(run_afm("hamaker --deflection 100um --k 0.4N/m --radius 20nm --no-mc").exit_code, 0);
-  expect_usage_error("hamaker --deflection 100.1um --k 0.4N/m --radius 20nm --no-mc", "--deflection");
+  EXPECT_EQ(run_afm("hamaker --deflection 100um --spring-constant 0.4N/m --tip-radius 20nm --no-mc").exit_code, 0);
+  expect_usage_error("hamaker --deflection 100.1um --spring-constant 0.4N/m --tip-radius 20nm --no-mc", "--deflection");
   // --humidity [0, 1], a plain number checked while the command line is parsed.
   EXPECT_EQ(run_afm("simulate -o " + q(afm::test::temp_dir("hum") / "s.csv") + " --humidity 1").exit_code, 0);
 }
@@ -90,12 +90,12 @@ TEST(OptionRanges, ASweepOverTheCommands) {
       {"inspect " + sample() + " --tip-radius 2m", "--tip-radius"},
       {"convert " + sample() + " -o " + out + " --sensitivity 0nm/V", "--sensitivity"},
       {kHamaker + " --deflection-u 1m", "--deflection-u"},
-      {"hamaker --force 1N --radius 20nm --no-mc", "--force"},
-      {kHamaker + " --k-u 1e9N/m", "--k-u"},
+      {"hamaker --force 1N --tip-radius 20nm --no-mc", "--force"},
+      {kHamaker + " --spring-constant-u 1e9N/m", "--spring-constant-u"},
       {kHamaker + " --d0 1um", "--d0"},
       {kHamaker + " --mc-draws 5", "--mc-draws"},
-      {"tabor --hamaker 12.8e-20J --radius 35nm --E1 -70GPa --nu1 0.17 --E2 280GPa --nu2 0.27", "--E1"},
-      {"tabor --hamaker 1e-10J --radius 35nm --E1 70.7GPa --nu1 0.17 --E2 280GPa --nu2 0.27", "--hamaker"},
+      {"tabor --hamaker 12.8e-20J --tip-radius 35nm --E1 -70GPa --nu1 0.17 --E2 280GPa --nu2 0.27", "--E1"},
+      {"tabor --hamaker 1e-10J --tip-radius 35nm --E1 70.7GPa --nu1 0.17 --E2 280GPa --nu2 0.27", "--hamaker"},
       {"asperity --radii 30nm,1km", "--radii"},
       {"friction setpoint " + setpoint() + " --spring-constant 0N/m", "--spring-constant"},
       {"friction setpoint " + setpoint() + " --tip-height 1m", "--tip-height"},
@@ -119,7 +119,7 @@ TEST(OptionRanges, ASweepOverTheCommands) {
 }
 
 TEST(OptionRanges, EmptyValuesAreUsageErrors) {
-  for (const std::string& c : {kHamaker + " --radius ''", "pulloff " + sample() + " --format ''",
+  for (const std::string& c : {kHamaker + " --tip-radius ''", "pulloff " + sample() + " --format ''",
                                "pulloff " + sample() + " --group-by ''", kTabor + " --E2 ''",
                                "friction setpoint " + setpoint() + " --z-sensitivity ''"}) {
     const auto r = run_afm(c);

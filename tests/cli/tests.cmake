@@ -18,3 +18,5 @@ if(TARGET afm_tool)
 endif()
 # Issue 16 item 2: file names that are not valid UTF-8 reach JSON, messages and HTML with U+FFFD.
 afm_add_test(NAME test_cli_utf8_names SOURCES cli/utf8_names_test.cpp LIBS nlohmann_json::nlohmann_json)
+# Issue 21: every --help ends with worked examples on the shipped data, and each one runs.
+afm_add_test(NAME test_cli_help_examples SOURCES cli/help_examples_test.cpp REQUIRES_PROGRAM gnuplot)

@@ -13,8 +13,8 @@ using afm::test::run_afm;
 
 namespace {
 const std::string kMica =
-    "hamaker --deflection 104.54nm --deflection-u 1.40nm --k 0.485N/m --k-u 0.006N/m --radius 76.98nm "
-    "--radius-u 10.39nm";
+    "hamaker --deflection 104.54nm --deflection-u 1.40nm --spring-constant 0.485N/m --spring-constant-u 0.006N/m --tip-radius 76.98nm "
+    "--tip-radius-u 10.39nm";
 
 nlohmann::json json_of(const afm::test::CommandResult& r) {
   try {
@@ -47,7 +47,7 @@ TEST(CliHamaker, MicaJsonContract) {
 }
 
 TEST(CliHamaker, ForceJkrAutoAndText) {
-  auto r = run_afm("hamaker --force 50.7nN --force-u 0.68nN --radius 76.98nm --radius-u 10.39nm --model jkr --json --no-mc");
+  auto r = run_afm("hamaker --force 50.7nN --force-u 0.68nN --tip-radius 76.98nm --tip-radius-u 10.39nm --model jkr --json --no-mc");
   ASSERT_EQ(r.exit_code, 0) << r.err;
   auto j = json_of(r);
   EXPECT_NEAR(j["hamaker_J"].get<double>() / 1e-20, 12 * 0.165 * 0.165 * 50.7 / (1.5 * 76.98) * 100, 1e-6);
@@ -69,8 +69,8 @@ TEST(CliHamaker, ForceJkrAutoAndText) {
 TEST(CliHamaker, WaterCombiningRelation) {
   // PC(A) water (Table 3.5): A132 = 2.89 +- 1.25, A131 = 1.72 +- 1.49 (Table 3.7).
   const auto r = run_afm(
-      "hamaker --deflection 28.9nm --deflection-u 10.29nm --k 0.221N/m --k-u 0.003N/m --radius 36.12nm "
-      "--radius-u 5.17nm --medium-reference 4.85e-20J --json --no-mc");
+      "hamaker --deflection 28.9nm --deflection-u 10.29nm --spring-constant 0.221N/m --spring-constant-u 0.003N/m --tip-radius 36.12nm "
+      "--tip-radius-u 5.17nm --medium-reference 4.85e-20J --json --no-mc");
   ASSERT_EQ(r.exit_code, 0) << r.err;
   const auto j = json_of(r);
   EXPECT_NEAR(j["hamaker_J"].get<double>() / 1e-20, 2.89, 0.005);
@@ -90,7 +90,7 @@ TEST(CliHamaker, FromPulloffResult) {
                 "ci95_deflection_m": 1.40e-9, "mean_force_N": 5.07e-8, "ci95_force_N": 6.8e-10,
                 "coverage": "t", "populations": []}],
     "errors": []})");
-  auto r = run_afm("hamaker --from-pulloff '" + (dir / "r.json").string() + "' --k-u 0.006N/m --radius-u 10.39nm --json --no-mc");
+  auto r = run_afm("hamaker --from-pulloff '" + (dir / "r.json").string() + "' --spring-constant-u 0.006N/m --tip-radius-u 10.39nm --json --no-mc");
   ASSERT_EQ(r.exit_code, 0) << r.err;
   auto j = json_of(r);
   ASSERT_EQ(j["results"].size(), 1u);
@@ -98,17 +98,17 @@ TEST(CliHamaker, FromPulloffResult) {
   EXPECT_NEAR(j["results"][0]["hamaker_J"].get<double>() / 1e-20, 10.76, 0.005);
   EXPECT_NEAR(j["results"][0]["u95_J"].get<double>() / 1e-20, 2.60, 0.005);
   // The flag overrides the metadata.
-  r = run_afm("hamaker --from-pulloff '" + (dir / "r.json").string() + "' --radius 38.49nm --json --no-mc");
+  r = run_afm("hamaker --from-pulloff '" + (dir / "r.json").string() + "' --tip-radius 38.49nm --json --no-mc");
   j = json_of(r);
   EXPECT_NEAR(j["results"][0]["hamaker_J"].get<double>() / 1e-20, 2 * 10.75884, 0.01);
   // No k anywhere: a clear error, exit 2.
   afm::test::write_file(dir / "nok.json", R"({"groups": [{"key": "x", "n": 3, "mean_deflection_m": 1e-8,
                                               "ci95_deflection_m": 1e-9}]})");
-  r = run_afm("hamaker --from-pulloff '" + (dir / "nok.json").string() + "' --radius 20nm --no-mc");
+  r = run_afm("hamaker --from-pulloff '" + (dir / "nok.json").string() + "' --tip-radius 20nm --no-mc");
   EXPECT_EQ(r.exit_code, 2);
   EXPECT_NE(r.err.find("spring constant"), std::string::npos) << r.err;
   afm::test::write_file(dir / "bad.json", R"({"groups": [{"key": "x"}]})");
-  r = run_afm("hamaker --from-pulloff '" + (dir / "bad.json").string() + "' --k 0.1N/m --radius 20nm --no-mc");
+  r = run_afm("hamaker --from-pulloff '" + (dir / "bad.json").string() + "' --spring-constant 0.1N/m --tip-radius 20nm --no-mc");
   EXPECT_EQ(r.exit_code, 2);
   EXPECT_NE(r.err.find("mean_deflection_m"), std::string::npos) << r.err;
   std::filesystem::remove_all(dir);
@@ -121,20 +121,20 @@ TEST(CliHamaker, BadInputsGiveClearErrors) {
     std::string message;
   };
   const std::vector<Case> cases{
-      {"hamaker --deflection 104nm --k 0.485N/m --radius -5nm --no-mc", 1, "--radius: -5nm is outside the range > 100 pm .. 1 mm"},
-      {"hamaker --deflection 104nm --k 0.485N/m --radius 0nm --no-mc", 1, "--radius: 0nm is outside the range"},
-      {"hamaker --deflection 104nm --k 0N/m --radius 20nm --no-mc", 1, "--k: 0N/m is outside the range > 10 uN/m"},
-      {"hamaker --deflection -3nm --k 0.4N/m --radius 20nm --no-mc", 1, "--deflection: -3nm is outside the range"},
-      {"hamaker --deflection 104furlong --k 0.485N/m --radius 20nm", 1, "unknown unit"},
-      {"hamaker --deflection 104nm --k 0.485nm --radius 20nm", 1, "stiffness"},
-      {"hamaker --deflection 104nm --k 0.485N/m --radius 20nm --model auto", 1, "elastic constants"},
-      {"hamaker --deflection 104nm --k 0.485N/m --radius 20nm --model hertz", 1, "expected dmt, jkr or md"},
-      {"hamaker --k 0.485N/m --radius 20nm", 1, "--deflection"},
-      {"tabor --hamaker 12.8e-20J --radius 35nm --E1 70.7GPa --nu1 0.5 --E2 280GPa --nu2 0.2", 1, "--nu1: 0.5 is outside the range > -1 .. < 0.5"},
-      {"tabor --hamaker 12.8e-20J --radius 35nm --E1 0GPa --nu1 0.25 --E2 280GPa --nu2 0.2", 1, "E1"},
-      {"tabor --hamaker 12.8e-20J --radius 35nm --E1 70.7GPa --nu1 0.25 --E2 -280GPa --nu2 0.2", 1, "E2"},
-      {"tabor --hamaker -1e-20J --radius 35nm --E1 70.7GPa --nu1 0.25 --E2 280GPa --nu2 0.2", 1, "--hamaker"},
-      {"tabor --hamaker 12.8e-20J --radius 35nm --E1 70.7GPa --nu1 0.25 --E2 280GPa --nu2 0.2 --convention x", 1,
+      {"hamaker --deflection 104nm --spring-constant 0.485N/m --tip-radius -5nm --no-mc", 1, "--tip-radius: -5nm is outside the range > 100 pm .. 1 mm"},
+      {"hamaker --deflection 104nm --spring-constant 0.485N/m --tip-radius 0nm --no-mc", 1, "--tip-radius: 0nm is outside the range"},
+      {"hamaker --deflection 104nm --spring-constant 0N/m --tip-radius 20nm --no-mc", 1, "--spring-constant: 0N/m is outside the range > 10 uN/m"},
+      {"hamaker --deflection -3nm --spring-constant 0.4N/m --tip-radius 20nm --no-mc", 1, "--deflection: -3nm is outside the range"},
+      {"hamaker --deflection 104furlong --spring-constant 0.485N/m --tip-radius 20nm", 1, "unknown unit"},
+      {"hamaker --deflection 104nm --spring-constant 0.485nm --tip-radius 20nm", 1, "stiffness"},
+      {"hamaker --deflection 104nm --spring-constant 0.485N/m --tip-radius 20nm --model auto", 1, "elastic constants"},
+      {"hamaker --deflection 104nm --spring-constant 0.485N/m --tip-radius 20nm --model hertz", 1, "expected dmt, jkr or md"},
+      {"hamaker --spring-constant 0.485N/m --tip-radius 20nm", 1, "--deflection"},
+      {"tabor --hamaker 12.8e-20J --tip-radius 35nm --E1 70.7GPa --nu1 0.5 --E2 280GPa --nu2 0.2", 1, "--nu1: 0.5 is outside the range > -1 .. < 0.5"},
+      {"tabor --hamaker 12.8e-20J --tip-radius 35nm --E1 0GPa --nu1 0.25 --E2 280GPa --nu2 0.2", 1, "E1"},
+      {"tabor --hamaker 12.8e-20J --tip-radius 35nm --E1 70.7GPa --nu1 0.25 --E2 -280GPa --nu2 0.2", 1, "E2"},
+      {"tabor --hamaker -1e-20J --tip-radius 35nm --E1 70.7GPa --nu1 0.25 --E2 280GPa --nu2 0.2", 1, "--hamaker"},
+      {"tabor --hamaker 12.8e-20J --tip-radius 35nm --E1 70.7GPa --nu1 0.25 --E2 280GPa --nu2 0.2 --convention x", 1,
        "convention"},
       {"asperity --radii 30nm,-2nm", 1, "--radii: -2nm is outside the range"},
   };
@@ -144,14 +144,14 @@ TEST(CliHamaker, BadInputsGiveClearErrors) {
     EXPECT_NE(r.err.find(c.message), std::string::npos) << c.args << "\n" << r.err;
   }
   // Uncertainty larger than the value: a warning, still a result.
-  const auto r = run_afm("hamaker --deflection 10nm --deflection-u 12nm --k 0.4N/m --k-u 0.01N/m --radius 20nm --radius-u 2nm --json --no-mc");
+  const auto r = run_afm("hamaker --deflection 10nm --deflection-u 12nm --spring-constant 0.4N/m --spring-constant-u 0.01N/m --tip-radius 20nm --tip-radius-u 2nm --json --no-mc");
   EXPECT_EQ(r.exit_code, 0) << r.err;
   EXPECT_NE(r.err.find("warning: pull-off deflection: the uncertainty"), std::string::npos) << r.err;
   EXPECT_EQ(json_of(r)["warnings"].size(), 1u);
 }
 
 TEST(CliTabor, BothConventions) {
-  const std::string base = "tabor --hamaker 12.8e-20J --radius 35nm --E1 70.7GPa --nu1 0.25 --E2 280GPa --nu2 0.2";
+  const std::string base = "tabor --hamaker 12.8e-20J --tip-radius 35nm --E1 70.7GPa --nu1 0.25 --E2 280GPa --nu2 0.2";
   auto r = run_afm(base + " --json");
   ASSERT_EQ(r.exit_code, 0) << r.err;
   auto j = json_of(r);
@@ -211,8 +211,8 @@ TEST(CliTable, HamakerMarkdownAndCsv) {
   ASSERT_EQ(r1.exit_code, 0);
   afm::test::write_file(dir / "mica.json", r1.out);
   auto r2 = run_afm(
-      "hamaker --deflection 3.57nm --deflection-u 0.395nm --k 0.693N/m --k-u 0.008N/m --radius 20.60nm "
-      "--radius-u 3.86nm --no-mc --json --material silica --environment water");
+      "hamaker --deflection 3.57nm --deflection-u 0.395nm --spring-constant 0.693N/m --spring-constant-u 0.008N/m --tip-radius 20.60nm "
+      "--tip-radius-u 3.86nm --no-mc --json --material silica --environment water");
   afm::test::write_file(dir / "silica.json", r2.out);
   auto r = run_afm("table hamaker --input '" + (dir / "mica.json").string() + "' '" + (dir / "silica.json").string() +
                    "' --format markdown");
@@ -341,8 +341,8 @@ TEST(CliHamaker, FromPulloffOneRowPerPopulation) {
 }
 
 TEST(CliHamaker, SaysWhenDmtIsOnlyTheDefault) {
-  const std::string mica = "hamaker --deflection 104.54nm --deflection-u 1.40nm --k 0.485N/m --k-u 0.006N/m "
-                           "--radius 76.98nm --radius-u 10.39nm --json --no-mc";
+  const std::string mica = "hamaker --deflection 104.54nm --deflection-u 1.40nm --spring-constant 0.485N/m --spring-constant-u 0.006N/m "
+                           "--tip-radius 76.98nm --tip-radius-u 10.39nm --json --no-mc";
   auto r = run_afm(mica);
   ASSERT_EQ(r.exit_code, 0) << r.err;
   EXPECT_EQ(json_of(r)["model_reason"], "DMT, the default; --model auto chooses DMT, JKR or Maugis-Dugdale by the "
@@ -395,7 +395,7 @@ TEST(CliHamaker, FromPulloffSingleCurve) {
   // A null interval with n > 1 is still an error (exit 2), naming the key.
   afm::test::write_file(dir / "three.json", R"({"groups": [{"key": "x", "n": 3, "mean_deflection_m": 1e-8,
       "ci95_deflection_m": null}]})");
-  r = run_afm("hamaker --from-pulloff '" + (dir / "three.json").string() + "' --k 0.1N/m --radius 20nm --no-mc");
+  r = run_afm("hamaker --from-pulloff '" + (dir / "three.json").string() + "' --spring-constant 0.1N/m --tip-radius 20nm --no-mc");
   EXPECT_EQ(r.exit_code, 2);
   EXPECT_NE(r.err.find("ci95_deflection_m"), std::string::npos) << r.err;
   std::filesystem::remove_all(dir);
@@ -405,7 +405,7 @@ TEST(CliHamaker, FromPulloffSingleCurve) {
 // documented 10 % (standard) and the interval follows by hand: u_rel(A)^2 = (2 u_rel(D0))^2
 // + u_rel(delta)^2 + u_rel(k)^2 + u_rel(R)^2 for A = 12 D0^2 k delta / (2 R).
 TEST(CliHamaker, UnstatedUncertaintiesWarnOrTakeTypicalValues) {
-  const std::string bare = "hamaker --deflection 104.54nm --deflection-u 1.40nm --k 0.485N/m --radius 76.98nm --no-mc";
+  const std::string bare = "hamaker --deflection 104.54nm --deflection-u 1.40nm --spring-constant 0.485N/m --tip-radius 76.98nm --no-mc";
   auto r = run_afm(bare + " --json");
   ASSERT_EQ(r.exit_code, 0) << r.err;
   auto j = json_of(r);
@@ -428,11 +428,11 @@ TEST(CliHamaker, UnstatedUncertaintiesWarnOrTakeTypicalValues) {
   EXPECT_NEAR(j["u95_J"].get<double>(), k95 * rel * a, 1e-6 * a);
 
   // A stated value wins over the typical one.
-  r = run_afm(bare + " --assume-typical-u --k-u 0.006N/m --json");
+  r = run_afm(bare + " --assume-typical-u --spring-constant-u 0.006N/m --json");
   ASSERT_EQ(r.exit_code, 0) << r.err;
   j = json_of(r);
   ASSERT_EQ(j["assumed_uncertainties"].size(), 1u);
-  EXPECT_NE(j["assumed_uncertainties"][0].get<std::string>().find("--radius-u"), std::string::npos);
+  EXPECT_NE(j["assumed_uncertainties"][0].get<std::string>().find("--tip-radius-u"), std::string::npos);
 }
 
 // Issue 21: --model auto takes the probe and sample moduli that the pull-off result's
@@ -463,4 +463,32 @@ TEST(CliHamaker, FromPulloffTakesTheModuliTheCurvesState) {
   ASSERT_EQ(r.exit_code, 0) << r.err;
   EXPECT_EQ(json_of(r)["results"][0]["elastic_from"], "options");
   std::filesystem::remove_all(dir);
+}
+
+// Issue 21, one option language: hamaker and tabor name the probe as every other command
+// does (--spring-constant, --tip-radius); the old spellings (--k, --k-u, --radius,
+// --radius-u) still work, give the same result, stay out of --help, and giving both
+// spellings of one option is a usage error.
+TEST(CliHamaker, OldOptionSpellingsAreHiddenAliases) {
+  const std::string old_names =
+      "hamaker --deflection 104.54nm --deflection-u 1.40nm --k 0.485N/m --k-u 0.006N/m --radius 76.98nm "
+      "--radius-u 10.39nm";
+  const auto now = run_afm(kMica + " --no-mc --json");
+  const auto old = run_afm(old_names + " --no-mc --json");
+  ASSERT_EQ(now.exit_code, 0) << now.err;
+  ASSERT_EQ(old.exit_code, 0) << old.err;
+  EXPECT_EQ(json_of(old)["hamaker_J"], json_of(now)["hamaker_J"]);
+  EXPECT_EQ(json_of(old)["u95_J"], json_of(now)["u95_J"]);
+  const auto both = run_afm(kMica + " --k 0.485N/m --no-mc");
+  EXPECT_EQ(both.exit_code, 1);
+  EXPECT_NE(both.err.find("--k: is an alias of --spring-constant"), std::string::npos) << both.err;
+  for (const std::string cmd : {"hamaker", "tabor"}) {
+    const auto help = run_afm(cmd + " --help");
+    EXPECT_NE(help.out.find("--tip-radius"), std::string::npos) << help.out;
+    EXPECT_EQ(help.out.find("--radius"), std::string::npos) << help.out;
+    EXPECT_EQ(help.out.find("--k "), std::string::npos) << help.out;
+  }
+  const auto tabor = run_afm("tabor --hamaker 12.8e-20J --radius 35nm --E1 70.7GPa --nu1 0.25 --E2 280GPa --nu2 0.2 --json");
+  ASSERT_EQ(tabor.exit_code, 0) << tabor.err;
+  EXPECT_NEAR(json_of(tabor)["tabor"].get<double>(), 0.20, 0.005);  // Table 3.3 mica, as BothConventions
 }

@@ -307,4 +307,23 @@ std::filesystem::path find_thesis_data_dir(const std::string& flag, std::vector<
   return {};
 }
 
+void add_hidden_aliases(CLI::App* sub, const std::vector<Alias>& aliases) {
+  struct Pair {
+    CLI::Option* old;
+    CLI::Option* now;
+    std::string old_name, name;
+  };
+  std::vector<Pair> pairs;
+  for (const auto& a : aliases) {
+    auto* old = sub->add_option(a.old_name, *a.target, "Alias of " + a.name)->group("");
+    pairs.push_back({old, sub->get_option(a.name), a.old_name, a.name});
+  }
+  // Not CLI11's excludes(): it would print the hidden name in the new option's help.
+  sub->parse_complete_callback([pairs] {
+    for (const auto& p : pairs)
+      if (p.old->count() > 0 && p.now->count() > 0)
+        throw CLI::ValidationError(p.old_name, "is an alias of " + p.name + ": give one of them");
+  });
+}
+
 }  // namespace afm::cli

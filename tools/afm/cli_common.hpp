@@ -115,4 +115,14 @@ using Action = std::function<int()>;
 void set_action(CLI::App* sub, Action action);
 int run_selected(CLI::App& app);
 
+/// An option's old spelling (issue 21: one option language). It keeps working, stays out
+/// of --help, and giving both spellings is a usage error.
+struct Alias {
+  std::string old_name;  ///< "--k"
+  std::string name;      ///< "--spring-constant" (already added to the command)
+  std::string* target;   ///< the variable both fill
+};
+/// Adds the aliases with one check for all (a command has one parse-complete callback).
+void add_hidden_aliases(CLI::App* sub, const std::vector<Alias>& aliases);
+
 }  // namespace afm::cli

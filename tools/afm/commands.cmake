@@ -21,6 +21,7 @@ list(APPEND AFM_TOOL_SOURCES
   afm/reproduce_cmd.cpp
   afm/friction_cmd.cpp
   afm/diagnose_cmd.cpp
+  afm/examples.cpp
 )
 # afm reproduce thesis finds data/thesis/ of the source tree when run from elsewhere.
 set_source_files_properties(afm/reproduce_cmd.cpp PROPERTIES

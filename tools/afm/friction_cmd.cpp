@@ -756,7 +756,8 @@ void setup_friction(CLI::App& app) {
     sub->add_option("--lc", o->lc, "Critical load Lc (load), default 10nN");
     sub->add_option("--alpha", o->alpha, "COS transition parameter 0 (DMT) .. 1 (JKR) (load), default 1");
     sub->add_option("--noise", o->noise, "Friction noise sd (load), default 0.05nN");
-    sub->add_option("--out", o->out, "Write to this file instead of standard output");
+    sub->add_option("-o,--output", o->out, "Write to this file instead of standard output");
+    add_hidden_aliases(sub, {{"--out", "--output", &o->out}});
     set_action(sub, [o] { return run_generate(*o); });
   }
 }

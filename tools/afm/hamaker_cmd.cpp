@@ -216,7 +216,7 @@ void warn(const contact::HamakerResult& r, const std::vector<std::string>& assum
   }
   for (const auto& a : assumed) std::cerr << "afm: note: " << a << "\n";
   if (unstated)
-    std::cerr << "afm: note: state it (--deflection-u, --k-u, --radius-u, --force-u), or give "
+    std::cerr << "afm: note: state it (--deflection-u, --spring-constant-u, --tip-radius-u, --force-u), or give "
                  "--assume-typical-u for typical k and R uncertainties (10 %, docs/contact.md)\n";
 }
 
@@ -233,8 +233,8 @@ int run_from_pulloff(const HamakerOptions& o) {
   // A group with populations (PC: A and B) gives one row per population, as the thesis.
   const auto groups =
       contact::split_populations(contact::read_pulloff_result(o.from_pulloff, /*accept_single_curve=*/true));
-  const auto k_flag = uq(o.k, units::dim::stiffness, "--k");
-  const auto r_flag = uq(o.radius, units::dim::length, "--radius");
+  const auto k_flag = uq(o.k, units::dim::stiffness, "--spring-constant");
+  const auto r_flag = uq(o.radius, units::dim::length, "--tip-radius");
   nlohmann::json results = nlohmann::json::array();
   std::vector<FileError> errors;
   std::size_t ok = 0;
@@ -251,18 +251,18 @@ int run_from_pulloff(const HamakerOptions& o) {
         q.deflection_u_m = g.curve_noise_m ? uncertainty::kCoverageFactor95 * *g.curve_noise_m : 0.0;
       }
       q.spring_constant_N_per_m = k_flag ? k_flag : g.spring_constant_N_per_m;
-      if (!q.spring_constant_N_per_m) throw MissingMetadata("spring constant", "--k", o.from_pulloff);
+      if (!q.spring_constant_N_per_m) throw MissingMetadata("spring constant", "--spring-constant", o.from_pulloff);
       std::vector<std::string> assumed;
       // --model auto / md need the moduli: the options win, else what the curves state.
       const bool elastic_from_files = !q.elastic && g.elastic.has_value();
       if (elastic_from_files) q.elastic = g.elastic;
       q.spring_constant_u_N_per_m = input_u(o.k_u, *q.spring_constant_N_per_m, contact::kTypicalSpringConstantURel,
-                                            units::dim::stiffness, "--k-u", o, q.stated, assumed);
+                                            units::dim::stiffness, "--spring-constant-u", o, q.stated, assumed);
       const auto radius = r_flag ? r_flag : g.tip_radius_m;
-      if (!radius) throw MissingMetadata("tip radius", "--radius", o.from_pulloff);
+      if (!radius) throw MissingMetadata("tip radius", "--tip-radius", o.from_pulloff);
       q.radius_m = *radius;
       q.radius_u_m = input_u(o.radius_u, q.radius_m, contact::kTypicalRadiusURel, units::dim::length,
-                             "--radius-u", o, q.stated, assumed);
+                             "--tip-radius-u", o, q.stated, assumed);
       const auto r = estimate(q, o);
       require_finite(r);
       warn(r, assumed);
@@ -314,22 +314,22 @@ int run_hamaker(const HamakerOptions& o) {
   std::vector<std::string> assumed;
   if (!o.force.empty()) {
     if (!o.deflection.empty() || !o.k.empty())
-      throw InvalidArgument("--force: give either --force or --deflection with --k, not both");
+      throw InvalidArgument("--force: give either --force or --deflection with --spring-constant, not both");
     q.force_N = option_quantity(o.force, units::dim::force, "--force");
     if (!o.force_u.empty()) q.force_u_N = option_quantity(o.force_u, units::dim::force, "--force-u");
   } else {
     if (o.deflection.empty()) throw InvalidArgument("--deflection (or --force, or --from-pulloff) is required");
-    if (o.k.empty()) throw InvalidArgument("--k is required with --deflection");
+    if (o.k.empty()) throw InvalidArgument("--spring-constant is required with --deflection");
     q.deflection_m = option_quantity(o.deflection, units::dim::length, "--deflection");
     if (!o.deflection_u.empty())
       q.deflection_u_m = option_quantity(o.deflection_u, units::dim::length, "--deflection-u");
-    q.spring_constant_N_per_m = option_quantity(o.k, units::dim::stiffness, "--k");
+    q.spring_constant_N_per_m = option_quantity(o.k, units::dim::stiffness, "--spring-constant");
     q.spring_constant_u_N_per_m = input_u(o.k_u, *q.spring_constant_N_per_m, contact::kTypicalSpringConstantURel,
-                                          units::dim::stiffness, "--k-u", o, q.stated, assumed);
+                                          units::dim::stiffness, "--spring-constant-u", o, q.stated, assumed);
   }
-  if (o.radius.empty()) throw InvalidArgument("--radius is required");
-  q.radius_m = option_quantity(o.radius, units::dim::length, "--radius");
-  q.radius_u_m = input_u(o.radius_u, q.radius_m, contact::kTypicalRadiusURel, units::dim::length, "--radius-u", o,
+  if (o.radius.empty()) throw InvalidArgument("--tip-radius is required");
+  q.radius_m = option_quantity(o.radius, units::dim::length, "--tip-radius");
+  q.radius_u_m = input_u(o.radius_u, q.radius_m, contact::kTypicalRadiusURel, units::dim::length, "--tip-radius-u", o,
                          q.stated, assumed);
   const auto r = estimate(q, o);
   require_finite(r);
@@ -355,12 +355,12 @@ void setup_hamaker(CLI::App& app) {
       "hamaker", "Hamaker constant from a pull-off, A = 12 D0^2 F/(c R), with GUM and Monte Carlo 95 %");
   sub->add_option("--deflection", o->deflection, "Pull-off deflection with unit, e.g. 104.54nm");
   sub->add_option("--deflection-u", o->deflection_u, "Its uncertainty (see --uncertainty), e.g. 1.40nm");
-  sub->add_option("--k", o->k, "Spring constant, e.g. 0.485N/m");
-  sub->add_option("--k-u", o->k_u, "Its uncertainty, e.g. 0.006N/m");
+  sub->add_option("--spring-constant", o->k, "Spring constant, e.g. 0.485N/m");
+  sub->add_option("--spring-constant-u", o->k_u, "Its uncertainty, e.g. 0.006N/m");
   sub->add_option("--force", o->force, "Pull-off force instead of deflection and k, e.g. 50.7nN");
   sub->add_option("--force-u", o->force_u, "Its uncertainty, e.g. 0.68nN");
-  sub->add_option("--radius", o->radius, "Tip (or equivalent asperity) radius, e.g. 76.98nm");
-  sub->add_option("--radius-u", o->radius_u, "Its uncertainty, e.g. 10.39nm");
+  sub->add_option("--tip-radius", o->radius, "Tip (or equivalent asperity) radius, e.g. 76.98nm");
+  sub->add_option("--tip-radius-u", o->radius_u, "Its uncertainty, e.g. 10.39nm");
   sub->add_option("--d0", o->d0, "Cut-off distance D0 (default 0.165nm, Israelachvili)");
   sub->add_option("--d0-u-rel", o->d0_u_rel, "Relative uncertainty of D0 (default 0.10, as the thesis)");
   auto* model = sub->add_option("--model", o->model,
@@ -389,9 +389,13 @@ void setup_hamaker(CLI::App& app) {
   sub->add_option("--seed", o->seed, "Monte Carlo seed (default 20120501)");
   sub->add_flag("--no-mc", o->no_mc, "Skip the Monte Carlo propagation");
   sub->add_flag("--assume-typical-u", o->assume_typical_u,
-                "Where --k-u or --radius-u is not given, assume a typical 10 % standard uncertainty "
+                "Where --spring-constant-u or --tip-radius-u is not given, assume a typical 10 % standard uncertainty "
                 "(thermal k calibration; imaged tip radius; docs/contact.md) instead of 0");
   sub->add_flag("--json", o->json, "JSON output (SI units)");
+  add_hidden_aliases(sub, {{"--k", "--spring-constant", &o->k},
+                           {"--k-u", "--spring-constant-u", &o->k_u},
+                           {"--radius", "--tip-radius", &o->radius},
+                           {"--radius-u", "--tip-radius-u", &o->radius_u}});
   sub->footer(kExitCodesHelp);
   set_action(sub, [o, model] {
     o->model_defaulted = model->count() == 0;

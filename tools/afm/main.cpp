@@ -6,6 +6,7 @@
 #include "afm/error.hpp"
 #include "cli_common.hpp"
 #include "commands.hpp"
+#include "examples.hpp"
 #include "option_ranges.hpp"
 #include "output.hpp"
 
@@ -33,6 +34,7 @@ int main(int argc, char** argv) {
   setup_friction(app);
   setup_diagnose(app);
   add_option_checks(app);  // every value option: not empty, dimensionless ones in range
+  add_help_examples(app);  // every --help ends with worked examples on the shipped data
 
   try {
     app.parse(argc, argv);

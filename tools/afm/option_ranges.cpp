@@ -31,6 +31,7 @@ const OptionRange kRanges[] = {
     // Calibration and geometry of the probe.
     {"--spring-constant", d::stiffness, 1e-5, 1e5, "N/m", 1.0, "a cantilever spring constant", true, false},
     {"--k", d::stiffness, 1e-5, 1e5, "N/m", 1.0, "a cantilever spring constant", true, false},
+    {"--spring-constant-u", d::stiffness, 0.0, 1e5, "N/m", 1.0, "an uncertainty of the spring constant", false, false},
     {"--k-u", d::stiffness, 0.0, 1e5, "N/m", 1.0, "an uncertainty of the spring constant", false, false},
     {"--spring-constant-u95", d::stiffness, 0.0, 1e5, "N/m", 1.0, "an uncertainty of the spring constant", false, false},
     {"--sensitivity", d::sensitivity, 1e-12, 1e-3, "nm/V", 1e-9, "a deflection sensitivity (InvOLS)", true, false},
@@ -38,6 +39,7 @@ const OptionRange kRanges[] = {
     {"--z-sensitivity-u95", d::sensitivity, 0.0, 1e-3, "nm/V", 1e-9, "an uncertainty of the z sensitivity", false, false},
     {"--tip-radius", d::length, 1e-10, 1e-3, "nm", 1e-9, "a tip radius", true, false},
     {"--radius", d::length, 1e-10, 1e-3, "nm", 1e-9, "a tip or asperity radius", true, false},
+    {"--tip-radius-u", d::length, 0.0, 1e-3, "nm", 1e-9, "an uncertainty of the radius", false, false},
     {"--radius-u", d::length, 0.0, 1e-3, "nm", 1e-9, "an uncertainty of the radius", false, false},
     {"--radii", d::length, 1e-10, 1e-3, "nm", 1e-9, "an asperity radius", true, false},
     {"--radii-u", d::length, 0.0, 1e-3, "nm", 1e-9, "an uncertainty of an asperity radius", false, false},

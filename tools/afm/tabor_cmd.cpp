@@ -34,7 +34,7 @@ int run_tabor(const TaborOptions& o) {
     return run_tabor_from_fit(o.from_fit, cc::positive_quantity(o.d0, units::dim::length, "--d0"),
                               contact::parse_tabor_convention(o.convention), o.json);
   const double a = cc::positive_quantity(o.hamaker, units::dim::energy, "--hamaker");
-  const double r = cc::positive_quantity(o.radius, units::dim::length, "--radius");
+  const double r = cc::positive_quantity(o.radius, units::dim::length, "--tip-radius");
   const double d0 = cc::positive_quantity(o.d0, units::dim::length, "--d0");
   for (auto [t, f] : {std::pair{&o.E1, "--E1"}, {&o.nu1, "--nu1"}, {&o.E2, "--E2"}, {&o.nu2, "--nu2"}})
     if (t->empty()) throw InvalidArgument(std::string(f) + " is required");
@@ -88,7 +88,7 @@ void setup_tabor(CLI::App& app) {
   auto o = std::make_shared<TaborOptions>();
   auto* sub = app.add_subcommand("tabor", "Tabor / Maugis parameter and the contact regime (DMT, MD, JKR)");
   sub->add_option("--hamaker", o->hamaker, "Hamaker constant, e.g. 12.8e-20J");
-  sub->add_option("--radius", o->radius, "Tip radius, e.g. 35nm");
+  sub->add_option("--tip-radius", o->radius, "Tip radius, e.g. 35nm");
   sub->add_option("--E1", o->E1, "Young's modulus of body 1, e.g. 70.7GPa");
   sub->add_option("--nu1", o->nu1, "Poisson ratio of body 1 (-1 < nu < 0.5)");
   sub->add_option("--E2", o->E2, "Young's modulus of body 2, e.g. 280GPa");
@@ -98,8 +98,9 @@ void setup_tabor(CLI::App& app) {
                   "thesis (gamma = A/(24 pi D0^2), Table 3.3; default) or work-of-adhesion (W, textbook)");
   sub->add_option("--from-fit", o->from_fit,
                   "afm fit --json result (dmt/jkr fits): the Tabor parameter from each curve's fitted E* and W "
-                  "(then --hamaker, --radius, --E1.. are not needed)");
+                  "(then --hamaker, --tip-radius, --E1.. are not needed)");
   sub->add_flag("--json", o->json, "JSON output");
+  add_hidden_aliases(sub, {{"--radius", "--tip-radius", &o->radius}});
   sub->footer(kExitCodesHelp);
   set_action(sub, [o] { return run_tabor(*o); });
 }
