@@ -3,6 +3,7 @@
 // coverage, flagged curves and partial batches.
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <fstream>
 #include <map>
 #include <sstream>
@@ -234,4 +235,57 @@ TEST(PulloffCli, OneCurveHasNoSpreadInsteadOfAZeroInterval) {
             std::string::npos)
       << text.out;
   EXPECT_EQ(text.out.find("+- 0.00"), std::string::npos) << text.out;
+}
+
+// Issue 21, exports: the per-curve CSV carries a map curve's grid index and stage position
+// and the contact point, in units named in the column, so that a spreadsheet can rebuild
+// the map. Expected values from data/README.md (8 x 8 map at 0.5 um pitch, pull-off
+// deflection 40 nm on the central cells, k = 0.485 N/m) and from the JSON of the same run.
+TEST(PulloffCli, PerCurveCsvCarriesTheMapPositionAndUnitsInTheColumnNames) {
+  const auto map = afm::test::source_dir() / "data/samples/force-map-8x8";
+  const std::string files = "'" + (map / "map_3_4.csv.gz").string() + "' '" +
+                            (afm::test::source_dir() / "data/samples/silica-sample.csv").string() + "'";
+  const auto r = afm::test::run_afm("pulloff " + files + " --csv --per-curve --quiet");
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  std::istringstream in(r.out);
+  auto cells = [](const std::string& line) {
+    std::vector<std::string> c;
+    std::stringstream ss(line);
+    for (std::string cell; std::getline(ss, cell, ',');) c.push_back(cell);
+    if (!line.empty() && line.back() == ',') c.emplace_back();
+    return c;
+  };
+  std::string line;
+  std::getline(in, line);
+  const auto head = cells(line);
+  EXPECT_EQ(line, "file,index,group,grid_ix,grid_iy,position_x_um,position_y_um,ok,flags,population,contact_z_nm,"
+                  "pulloff_deflection_nm,pulloff_nN,snap_in_nN,adhesion_work_fJ,contact_slope_nm_per_nm");
+  auto col = [&](const std::string& name) {
+    return static_cast<std::size_t>(std::find(head.begin(), head.end(), name) - head.begin());
+  };
+  std::getline(in, line);
+  const auto cell = cells(line);
+  ASSERT_EQ(cell.size(), head.size()) << line;
+  EXPECT_EQ(cell[col("grid_ix")], "3");
+  EXPECT_EQ(cell[col("grid_iy")], "4");
+  EXPECT_DOUBLE_EQ(std::stod(cell[col("position_x_um")]), 1.5);
+  EXPECT_DOUBLE_EQ(std::stod(cell[col("position_y_um")]), 2.0);
+  const double d_nm = std::stod(cell[col("pulloff_deflection_nm")]);
+  EXPECT_NEAR(d_nm, 40.0, 1.0);
+  EXPECT_NEAR(std::stod(cell[col("pulloff_nN")]), 0.485 * d_nm, 1e-6 * d_nm);
+  const json j = run_json("'" + (map / "map_3_4.csv.gz").string() + "'");
+  const auto& c = j["curves"][0];
+  EXPECT_NEAR(std::stod(cell[col("contact_z_nm")]), c["contact_z_m"].get<double>() / 1e-9, 1e-6);
+  EXPECT_NEAR(std::stod(cell[col("adhesion_work_fJ")]), c["adhesion_work_J"].get<double>() / 1e-15, 1e-6);
+  EXPECT_EQ(c["grid_ix"], 3);
+  EXPECT_EQ(c["grid_iy"], 4);
+  EXPECT_DOUBLE_EQ(c["position_x_m"].get<double>(), 1.5e-6);
+  EXPECT_DOUBLE_EQ(c["position_y_m"].get<double>(), 2.0e-6);
+  // A single curve has no grid: empty cells, null in JSON.
+  std::getline(in, line);
+  const auto single = cells(line);
+  ASSERT_EQ(single.size(), head.size()) << line;
+  EXPECT_EQ(single[col("grid_ix")], "");
+  EXPECT_EQ(single[col("position_x_um")], "");
+  EXPECT_NE(single[col("contact_z_nm")], "");
 }

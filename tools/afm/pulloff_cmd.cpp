@@ -56,6 +56,7 @@ struct CurveRecord {
   CurveId id;             ///< data + calibration identity (duplicates)
   bool analysed = true;   ///< false: another occurrence of the same curve was analysed
   std::vector<std::string> warnings;  ///< the reader's warnings (ForceCurve::warnings)
+  std::optional<GridPosition> grid;   ///< where a map curve sits (grid index, stage position)
 };
 
 struct FileOutput {
@@ -83,7 +84,37 @@ CurveRecord make_record(const std::string& file, std::size_t index, const ForceC
   rec.probe_youngs_modulus_Pa = c.meta.probe_youngs_modulus_Pa;
   rec.probe_poisson_ratio = c.meta.probe_poisson_ratio;
   rec.warnings = c.warnings;
+  rec.grid = c.meta.grid;
   return rec;
+}
+
+// Per-curve CSV (issue 21): one row per curve with the grid index and stage position of map
+// curves and the contact point, in the units a person reads, named in the column
+// (pulloff_nN, contact_z_nm), so that a spreadsheet can rebuild the map. Empty cells: not
+// known (no grid, no contact, no snap-in).
+void print_per_curve_csv(const std::vector<CurveRecord>& curves) {
+  fmt::print("file,index,group,grid_ix,grid_iy,position_x_um,position_y_um,ok,flags,population,contact_z_nm,"
+             "pulloff_deflection_nm,pulloff_nN,snap_in_nN,adhesion_work_fJ,contact_slope_nm_per_nm\n");
+  auto num = [](const std::optional<double>& v, double unit) {
+    return v ? fmt::format("{:.9g}", *v / unit) : std::string();
+  };
+  auto idx = [](const std::optional<std::size_t>& v) { return v ? std::to_string(*v) : std::string(); };
+  auto quoted = [](const std::string& t) {  // RFC 4180: a quote inside a field is doubled
+    std::string q = "\"";
+    for (char ch : t) q += ch == '"' ? std::string("\"\"") : std::string(1, ch);
+    return q + "\"";
+  };
+  for (const auto& rec : curves) {
+    std::string flags;
+    for (const auto& f : adhesion::flag_names(rec.r.flags)) flags += (flags.empty() ? "" : ";") + f;
+    const GridPosition g = rec.grid.value_or(GridPosition{});
+    const auto contact_z = rec.r.contact.found ? std::optional<double>(rec.r.contact.z_m) : std::nullopt;
+    fmt::print("{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{}\n", quoted(rec.file), rec.index, quoted(rec.group),
+               idx(g.ix), idx(g.iy), num(g.x_m, 1e-6), num(g.y_m, 1e-6), rec.r.ok() ? 1 : 0, flags,
+               rec.population, num(contact_z, 1e-9), num(rec.r.pulloff_deflection_m, 1e-9),
+               num(rec.r.pulloff_force_N, 1e-9), num(rec.r.snap_in_force_N, 1e-9), num(rec.r.adhesion_work_J, 1e-15),
+               num(rec.r.contact_slope, 1.0));
+  }
 }
 
 // Progress on stderr: only on a terminal, only for a batch that runs longer than a second.
@@ -426,6 +457,13 @@ int run_pulloff(const PulloffCmdOptions& o) {
       j["snap_off_separation_m"] = opt(r.snap_off_separation_m);
       j["contact_index"] = r.contact.found ? nlohmann::json(r.contact.index) : nlohmann::json(nullptr);
       j["contact_z_m"] = r.contact.found ? nlohmann::json(r.contact.z_m) : nlohmann::json(nullptr);
+      // Issue 21: a map curve's grid index and stage position, so that a spreadsheet can
+      // rebuild the map (null for a single curve).
+      const auto* g = rec.grid ? &*rec.grid : nullptr;
+      j["grid_ix"] = g && g->ix ? nlohmann::json(*g->ix) : nlohmann::json(nullptr);
+      j["grid_iy"] = g && g->iy ? nlohmann::json(*g->iy) : nlohmann::json(nullptr);
+      j["position_x_m"] = g && g->x_m ? nlohmann::json(*g->x_m) : nlohmann::json(nullptr);
+      j["position_y_m"] = g && g->y_m ? nlohmann::json(*g->y_m) : nlohmann::json(nullptr);
       j["snap_off_index"] = r.snap_off_index ? nlohmann::json(*r.snap_off_index) : nlohmann::json(nullptr);
       j["baseline_noise_m"] = r.retract_baseline.valid ? nlohmann::json(r.retract_baseline.noise_rms)
                                                        : nlohmann::json(nullptr);
@@ -514,17 +552,7 @@ int run_pulloff(const PulloffCmdOptions& o) {
                       {"populations", o.populations}};
     std::cout << out.dump(2) << "\n";
   } else if (o.csv && o.per_curve) {
-    fmt::print("file,index,group,ok,flags,population,pulloff_deflection_m,pulloff_force_N,"
-               "snap_in_force_N,adhesion_work_J,contact_slope\n");
-    auto num = [](const std::optional<double>& v) { return v ? fmt::format("{:.9g}", *v) : std::string(); };
-    for (const auto& rec : curves) {
-      std::string flags;
-      for (const auto& f : adhesion::flag_names(rec.r.flags)) flags += (flags.empty() ? "" : ";") + f;
-      fmt::print("\"{}\",{},\"{}\",{},{},{},{},{},{},{},{}\n", rec.file, rec.index, rec.group,
-                 rec.r.ok() ? 1 : 0, flags, rec.population, num(rec.r.pulloff_deflection_m),
-                 num(rec.r.pulloff_force_N), num(rec.r.snap_in_force_N), num(rec.r.adhesion_work_J),
-                 num(rec.r.contact_slope));
-    }
+    print_per_curve_csv(curves);
   } else if (o.csv) {
     fmt::print("key,population,n,rejected,mean_deflection_m,std_deflection_m,ci95_deflection_m,"
                "mean_force_N,std_force_N,ci95_force_N,coverage,spring_constant_N_per_m,tip_radius_m\n");
