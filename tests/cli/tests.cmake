@@ -20,3 +20,5 @@ endif()
 afm_add_test(NAME test_cli_utf8_names SOURCES cli/utf8_names_test.cpp LIBS nlohmann_json::nlohmann_json)
 # Issue 21: every --help ends with worked examples on the shipped data, and each one runs.
 afm_add_test(NAME test_cli_help_examples SOURCES cli/help_examples_test.cpp REQUIRES_PROGRAM gnuplot)
+# Issue 21: progress with an ETA on a terminal (a pseudo-terminal from script(1)), none with -q or to a file.
+afm_add_test(NAME test_cli_progress SOURCES cli/progress_test.cpp REQUIRES_PROGRAM script)

@@ -22,6 +22,7 @@ list(APPEND AFM_TOOL_SOURCES
   afm/friction_cmd.cpp
   afm/diagnose_cmd.cpp
   afm/examples.cpp
+  afm/progress.cpp
 )
 # afm reproduce thesis finds data/thesis/ of the source tree when run from elsewhere.
 set_source_files_properties(afm/reproduce_cmd.cpp PROPERTIES

@@ -20,6 +20,7 @@
 #include "cli_common.hpp"
 #include "option_ranges.hpp"
 #include "output.hpp"
+#include "progress.hpp"
 #include "commands.hpp"
 
 namespace afm::cli {
@@ -109,12 +110,14 @@ struct ScenarioOptions {
 struct PulloffOptions {
   ScenarioOptions sc;
   std::string output;
-  bool json = false;
+  bool json = false, quiet = false;
 };
 
 int run_pulloff(const PulloffOptions& o) {
   const dem::PulloffScenario s = o.sc.build();
-  const dem::PulloffRun r = dem::run_pulloff(s);
+  ProgressLine bar("afm dem pulloff", !o.quiet);
+  const dem::PulloffRun r = dem::run_pulloff(s, [&bar](double f) { bar.update(f); });
+  bar.finish();
   const auto qs = sim::simple_pulloff(dem::quasi_static_pulloff(s));
   if (!o.output.empty()) {
     std::ostringstream text;
@@ -159,13 +162,16 @@ int run_pulloff(const PulloffOptions& o) {
 struct ConvergenceOptions {
   ScenarioOptions sc;
   std::vector<double> stiffness{0.31, 3.1, 31, 310, 3100};
-  bool json = false;
+  bool json = false, quiet = false;
 };
 
 int run_convergence(const ConvergenceOptions& o) {
   for (double K : o.stiffness)
     if (!(K > 0)) throw InvalidArgument(fmt::format("--stiffness: {} is not positive", K));
-  const dem::ConvergenceStudy st = dem::convergence_study(o.sc.build(), o.stiffness);
+  ProgressLine bar("afm dem convergence", !o.quiet);
+  const dem::ConvergenceStudy st =
+      dem::convergence_study(o.sc.build(), o.stiffness, [&bar](double f) { bar.update(f); });
+  bar.finish();
   const double ref_d = st.ideal_spring_pulloff_deflection_m;
   if (o.json) {
     nlohmann::json rows = nlohmann::json::array();
@@ -257,6 +263,7 @@ void setup_dem(CLI::App& app) {
     o->sc.add(sub);
     sub->add_option("-o,--output", o->output, "Write the simulated curve (native afm-curve CSV)");
     sub->add_flag("--json", o->json, "JSON output (SI units)");
+    sub->add_flag("-q,--quiet", o->quiet, "No progress line on stderr (shown only on a terminal)");
     sub->footer(kExitCodesHelp);
     set_action(sub, [o] { return run_pulloff(*o); });
   }
@@ -266,6 +273,7 @@ void setup_dem(CLI::App& app) {
     o->sc.add(sub);
     sub->add_option("--stiffness", o->stiffness, "Piezo/tip stiffness values in N/m")->delimiter(',');
     sub->add_flag("--json", o->json, "JSON output (SI units)");
+    sub->add_flag("-q,--quiet", o->quiet, "No progress line on stderr (shown only on a terminal)");
     sub->footer(kExitCodesHelp);
     set_action(sub, [o] { return run_convergence(*o); });
   }

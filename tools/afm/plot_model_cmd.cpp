@@ -19,6 +19,7 @@
 #include "cli_common.hpp"
 #include "option_ranges.hpp"
 #include "output.hpp"
+#include "progress.hpp"
 #include "commands.hpp"
 #include "friction_cli.hpp"
 
@@ -92,7 +93,7 @@ struct DemPlotOptions {
   CLI::Option* from_curve = nullptr;
   std::string measured, output;
   Size size;
-  bool convergence = false, force = false;
+  bool convergence = false, force = false, quiet = false;
   std::vector<double> stiffness{0.31, 3.1, 31, 310};
 };
 
@@ -102,7 +103,9 @@ int run_plot_dem(const DemPlotOptions& o) {
     if (!o.measured.empty()) throw InvalidArgument("plot dem: --measured does not apply to --convergence");
     for (double K : o.stiffness)
       if (!(K > 0)) throw InvalidArgument(fmt::format("--stiffness: {} is not positive", K));
-    const auto st = dem::convergence_study(s, o.stiffness);
+    ProgressLine bar("afm plot dem", !o.quiet);
+    const auto st = dem::convergence_study(s, o.stiffness, [&bar](double f) { bar.update(f); });
+    bar.finish();
     render_output(figures::dem_convergence(st), o.output, o.size.with_defaults(900, 600));
     fmt::print("{}\n", o.output);
     return kOk;
@@ -116,7 +119,9 @@ int run_plot_dem(const DemPlotOptions& o) {
     if (curves.empty()) throw ParseError(measured_file, FileLocation{}, "no curve in the file");
     measured = std::move(curves.front());
   }
-  const dem::PulloffRun run = dem::run_pulloff(s);
+  ProgressLine bar("afm plot dem", !o.quiet);
+  const dem::PulloffRun run = dem::run_pulloff(s, [&bar](double f) { bar.update(f); });
+  bar.finish();
   const ForceCurve qs = dem::quasi_static_pulloff(s);
   figures::DemFigureOptions fo;
   fo.force = o.force;
@@ -195,6 +200,7 @@ void add_plot_model_subcommands(CLI::App& plot) {
     sub->add_flag("--convergence", o->convergence, "Plot the convergence study instead of the curves");
     sub->add_option("--stiffness", o->stiffness, "Piezo/tip stiffness values in N/m (--convergence)")->delimiter(',');
     sub->add_flag("--force", o->force, "Plot force instead of deflection");
+    sub->add_flag("-q,--quiet", o->quiet, "No progress line on stderr (shown only on a terminal)");
     add_output(sub, o->output, o->size);
     sub->footer(kExitCodesHelp);
     set_action(sub, [o] { return run_plot_dem(*o); });

@@ -27,6 +27,7 @@
 #include "cli_common.hpp"
 #include "commands.hpp"
 #include "curve_identity.hpp"
+#include "progress.hpp"
 
 namespace afm::cli {
 
@@ -117,32 +118,6 @@ void print_per_curve_csv(const std::vector<CurveRecord>& curves) {
   }
 }
 
-// Progress on stderr: only on a terminal, only for a batch that runs longer than a second.
-class Progress {
- public:
-  Progress(bool enabled, std::size_t files) : enabled_(enabled && isatty(2) != 0), files_(files) {}
-  void update(std::size_t files_done, std::size_t curves) {
-    if (!enabled_) return;
-    const auto t = std::chrono::steady_clock::now() - start_;
-    if (t < std::chrono::seconds(1)) return;
-    const std::size_t width = 30;
-    const std::size_t fill = files_ > 0 ? width * files_done / files_ : 0;
-    std::cerr << fmt::format("\rafm pulloff [{}{}] {}/{} files, {} curves", std::string(fill, '#'),
-                             std::string(width - fill, ' '), files_done, files_, curves)
-              << std::flush;
-    shown_ = true;
-  }
-  void finish() {
-    if (shown_) std::cerr << "\r" << std::string(79, ' ') << "\r" << std::flush;
-  }
-
- private:
-  bool enabled_;
-  std::size_t files_;
-  bool shown_ = false;
-  std::chrono::steady_clock::time_point start_ = std::chrono::steady_clock::now();
-};
-
 // Many files: workers take whole files (for_each_curve on one file each), results stay
 // in input order.
 std::vector<FileOutput> run_files(const PulloffCmdOptions& o, const adhesion::PulloffOptions& po,
@@ -172,14 +147,14 @@ std::vector<FileOutput> run_files(const PulloffCmdOptions& o, const adhesion::Pu
       cv.notify_one();
     }
   };
-  Progress progress(!o.quiet, nf);
+  ProgressLine progress("afm pulloff", !o.quiet);
   std::vector<std::thread> pool;
   for (unsigned t = 0; t < nthreads; ++t) pool.emplace_back(worker);
   for (std::unique_lock lock(mu); done < nf;) {
     // Woken by every finished file; the timeout only refreshes the progress line of a
     // long file, it never delays the end of the run.
     cv.wait_for(lock, std::chrono::milliseconds(200));
-    progress.update(done, curves.load());
+    progress.update(double(done) / double(nf), fmt::format("{}/{} files, {} curves", done, nf, curves.load()));
   }
   for (auto& t : pool) t.join();
   progress.finish();
@@ -216,8 +191,8 @@ std::vector<FileOutput> run_one_file(const PulloffCmdOptions& o, const adhesion:
     finished = true;
     cv.notify_all();
   });
-  Progress progress(!o.quiet, 1);
-  std::size_t count = 0;
+  ProgressLine progress("afm pulloff", !o.quiet);
+  std::size_t count = 0, map_size = 0;  // map_size: nx ny of a map that states its grid
   while (true) {
     std::optional<Item> item;
     {
@@ -231,7 +206,10 @@ std::vector<FileOutput> run_one_file(const PulloffCmdOptions& o, const adhesion:
         break;
       }
     }
-    progress.update(0, count);
+    if (item && item->curve.meta.grid && item->curve.meta.grid->nx && item->curve.meta.grid->ny)
+      map_size = *item->curve.meta.grid->nx * *item->curve.meta.grid->ny;
+    progress.update(map_size > 0 ? double(count) / double(map_size) : 0.0,
+                    map_size > 0 ? fmt::format("{}/{} curves", count, map_size) : fmt::format("{} curves", count));
     if (!item) continue;
     try {
       out[0].curves.push_back(make_record(item->file, item->index, item->curve, po, fields, claims));

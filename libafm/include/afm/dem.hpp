@@ -15,6 +15,7 @@
 #include <cmath>
 #include <cstddef>
 #include <cstdint>
+#include <functional>
 #include <optional>
 #include <string>
 #include <utility>
@@ -279,8 +280,12 @@ struct PulloffRun {
   std::vector<std::string> warnings;
 };
 
+/// Called from the run's own thread with the fraction of the work done (0..1, rising), a
+/// few hundred times per run; for a progress display. Empty: not called.
+using ProgressFn = std::function<void(double fraction)>;
+
 /// Runs the scenario. Throws InvalidArgument on bad parameters (including the time step).
-PulloffRun run_pulloff(const PulloffScenario& s);
+PulloffRun run_pulloff(const PulloffScenario& s, const ProgressFn& progress = {});
 
 /// Convergence of the three-particle model to the ideal spring (thesis Fig. 5.6): the
 /// scenario run with the ideal-spring model once, then with the three-particle model at
@@ -303,7 +308,9 @@ struct ConvergenceStudy {
 };
 /// Runs the study over `base` (its model is ignored). Throws InvalidArgument for a
 /// non-positive stiffness (before any run) and on bad scenario parameters.
-ConvergenceStudy convergence_study(const PulloffScenario& base, const std::vector<double>& stiffness_N_per_m);
+/// `progress` gets the fraction of the study's time steps done.
+ConvergenceStudy convergence_study(const PulloffScenario& base, const std::vector<double>& stiffness_N_per_m,
+                                   const ProgressFn& progress = {});
 
 /// The curve the quasi-static simulator gives for the same scenario (same force laws,
 /// same chain and contact stiffness, same travel), for cross-checks.

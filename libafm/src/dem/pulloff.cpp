@@ -164,7 +164,7 @@ InvalidArgument diverged(const PulloffScenario& s, double t_s, double deflection
 
 }  // namespace
 
-PulloffRun run_pulloff(const PulloffScenario& s) {
+PulloffRun run_pulloff(const PulloffScenario& s, const ProgressFn& progress) {
   s.validate();
   const double R = radius(s), m = mass(s);
   const double v = s.speed_m_per_s, dt = s.time_step_s;
@@ -254,6 +254,9 @@ PulloffRun run_pulloff(const PulloffScenario& s) {
   const std::clock_t c0 = std::clock();
   // The solver runs `every` steps at a time between samples (its lean inner loop), plus a
   // last sample at the end of each segment.
+  const double all_steps = double(n_app + n_ret);
+  const std::size_t report_every = std::max<std::size_t>(1, (n_app + n_ret) / 500);
+  std::size_t steps_before = 0, next_report = report_every;
   auto segment = [&](Segment& seg, std::size_t n_steps) {
     sample(seg);
     for (std::size_t done = 0; done < n_steps;) {
@@ -261,11 +264,17 @@ PulloffRun run_pulloff(const PulloffScenario& s) {
       sys.run(k);
       done += k;
       sample(seg);
+      if (progress && steps_before + done >= next_report) {
+        progress(double(steps_before + done) / all_steps);
+        next_report = steps_before + done + report_every;
+      }
     }
+    steps_before += n_steps;
   };
   segment(app, n_app);
   sys.particles()[i_piezo].velocity_m_per_s = {0, 0, v};
   segment(ret, n_ret);
+  if (progress) progress(1.0);
   const std::clock_t c1 = std::clock();
   const auto t1 = std::chrono::steady_clock::now();
   app.duration_s = double(n_app) * dt;
