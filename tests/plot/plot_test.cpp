@@ -75,7 +75,7 @@ TEST(Plot, HeatMapAndErrors) {
   EXPECT_THROW(afm::plot::script(f, "x.svg"), afm::InvalidArgument);  // no axis labels
   f.x_label = "x (m)";
   f.y_label = "y (N)";
-  EXPECT_THROW(afm::plot::script(f, "x.pdf"), afm::InvalidArgument);
+  EXPECT_THROW(afm::plot::script(f, "x.gif"), afm::InvalidArgument);
   const auto s = afm::plot::script(f, "x.svg");
   EXPECT_NE(s.find("set xlabel \"x (m)\""), std::string::npos);
 }
@@ -87,6 +87,30 @@ TEST(Plot, CliDrawsACurve) {
   EXPECT_NE(slurp(dir / "f.svg").find("force F (nN)"), std::string::npos);
   r = afm::test::run_afm("plot curve '" + kSample.string() + "' -o '" + (dir / "f.gif").string() + "'");
   EXPECT_EQ(r.exit_code, 1);
-  EXPECT_NE(r.err.find("expected a .svg or .png file name"), std::string::npos) << r.err;
+  EXPECT_NE(r.err.find("expected a .svg, .png, .pdf or .eps file name"), std::string::npos) << r.err;
+  fs::remove_all(dir);
+}
+
+// Issue 21, figures for a paper: PDF and EPS output by the suffix, at the size --width and
+// --height give (96 px per inch); a wrong suffix is refused when the options are parsed,
+// before any work (here before the diagnosis would ask for the missing Hamaker constant).
+TEST(Plot, PdfAndEpsOutputAndTheSuffixCheckedFirst) {
+  auto dir = afm::test::temp_dir("plotpdf");
+  auto r = afm::test::run_afm("plot curve '" + kSample.string() + "' --width 960 --height 480 -o '" +
+                              (dir / "f.pdf").string() + "'");
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  const std::string pdf = slurp(dir / "f.pdf");
+  EXPECT_EQ(pdf.rfind("%PDF-", 0), 0u);
+  // 960 x 480 px at 96 px/in = 10 x 5 in = 720 x 360 pt.
+  EXPECT_NE(pdf.find("/MediaBox [ 0 0 720 360 ]"), std::string::npos) << pdf.substr(0, 600);
+  r = afm::test::run_afm("plot curve '" + kSample.string() + "' -o '" + (dir / "f.eps").string() + "'");
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  const std::string eps = slurp(dir / "f.eps");
+  EXPECT_EQ(eps.rfind("%!PS-Adobe-3.0 EPSF", 0), 0u) << eps.substr(0, 80);
+  EXPECT_NE(eps.find("%%BoundingBox: 0 0 675 450"), std::string::npos) << eps.substr(0, 400);  // 900 x 600 px
+  r = afm::test::run_afm("plot diagnose '" + kSample.string() + "' -o '" + (dir / "d.gif").string() + "'");
+  EXPECT_EQ(r.exit_code, 1);
+  EXPECT_NE(r.err.find("expected a .svg, .png, .pdf or .eps file name"), std::string::npos) << r.err;
+  EXPECT_EQ(r.err.find("Hamaker"), std::string::npos) << r.err;
   fs::remove_all(dir);
 }

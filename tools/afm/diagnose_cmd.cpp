@@ -13,6 +13,7 @@
 #include "afm/units.hpp"
 #include "afm/utf8.hpp"
 #include "cli_common.hpp"
+#include "plot_common.hpp"
 #include "option_ranges.hpp"
 #include "commands.hpp"
 
@@ -242,7 +243,7 @@ void setup_diagnose(CLI::App& app) {
   sub->add_flag("--json", o->json, "JSON output");
   sub->add_option("--dem-max-steps", o->dem_max_steps,
                   "--model dem: refuse a stage whose DEM run needs more time steps (default 2e8)");
-  sub->add_option("--plot", o->plot, "Also draw measured vs model per stage with residuals (.svg or .png; first curve)");
+  add_figure_output(sub, o->plot, "--plot", "Also draw measured vs model per stage with residuals (first curve)");
   sub->footer(kExitCodesHelp);
   set_action(sub, [o] { return run_diagnose(*o); });
 }

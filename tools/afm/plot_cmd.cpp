@@ -161,7 +161,7 @@ void setup_plot(CLI::App& app) {
     auto* sub = plot->add_subcommand(
         "curve", "One curve: deflection or force vs z or separation, with baselines, contact, snap-in, pull-off");
     add_input_options(sub, o->in);
-    sub->add_option("-o,--output", o->output, "Output file (.svg or .png)")->required();
+    add_figure_output(sub, o->output)->required();
     sub->add_flag("--force", o->force, "Plot force (needs the spring constant) instead of deflection");
     sub->add_flag("--separation", o->separation,
                   "x = tip-sample separation (z_c - z) + d, baseline subtracted (thesis Figs. 3.5/3.6)");
@@ -179,7 +179,7 @@ void setup_plot(CLI::App& app) {
     auto* sub = plot->add_subcommand(
         "pulloff", "Pull-off distribution per group: histogram, fitted populations, mean +- 95 % (Fig. 3.9)");
     add_input_options(sub, o->in);
-    sub->add_option("-o,--output", o->output, "Output file (.svg or .png)")->required();
+    add_figure_output(sub, o->output)->required();
     sub->add_option("--group-by", o->group_by,
                     "Group as afm pulloff: sample, probe, environment, file or a metadata key (comma-separated)")
         ->capture_default_str();
@@ -196,7 +196,7 @@ void setup_plot(CLI::App& app) {
     auto o = std::make_shared<PlotHamakerOptions>();
     auto* sub = plot->add_subcommand(
         "hamaker", "The thesis' Hamaker constants (Tables 3.6/3.7) as bars with 95 % error bars vs literature");
-    sub->add_option("-o,--output", o->output, "Output file (.svg or .png)")->required();
+    add_figure_output(sub, o->output)->required();
     sub->add_option("--data", o->data, "Folder with the thesis CSVs (default: data/thesis of the sources)");
     sub->add_option("--campaign-pulloff", o->campaign_pulloff,
                     "An `afm pulloff --json` result of data/thesis-campaign/: add its DMT values");
@@ -209,7 +209,7 @@ void setup_plot(CLI::App& app) {
     auto* sub = plot->add_subcommand(
         "map", "Force map as a heat map (pull-off, snap-in, adhesion work, contact slope) with a colour bar");
     add_input_options(sub, o->in);
-    sub->add_option("-o,--output", o->output, "Output file (.svg or .png)")->required();
+    add_figure_output(sub, o->output)->required();
     sub->add_option("--quantity", o->quantity,
                     "pulloff, deflection, snap-in, work, slope, or from a fit per curve (afm fit's flags): "
                     "modulus, work-of-adhesion")

@@ -1,6 +1,7 @@
 #include "plot_common.hpp"
 
 #include <algorithm>
+#include <cctype>
 #include <fstream>
 #include <iostream>
 #include <iterator>
@@ -161,6 +162,19 @@ ThesisRun run_thesis(const std::string& data_dir, const std::string& campaign_pu
     run.campaign = thesis::reproduce_from_inputs(run.data, rows, ro, "pull-off result " + campaign_pulloff, false);
   }
   return run;
+}
+
+CLI::Option* add_figure_output(CLI::App* sub, std::string& output, const std::string& name,
+                               const std::string& what) {
+  const CLI::Validator suffix(
+      [](std::string& v) -> std::string {
+        std::string ext = std::filesystem::path(v).extension().string();
+        for (auto& c : ext) c = static_cast<char>(std::tolower(static_cast<unsigned char>(c)));
+        if (ext == ".svg" || ext == ".png" || ext == ".pdf" || ext == ".eps") return {};
+        return "'" + v + "': expected a .svg, .png, .pdf or .eps file name";
+      },
+      "FIGURE");
+  return sub->add_option(name, output, what + " (.svg, .png, .pdf or .eps)")->check(suffix);
 }
 
 }  // namespace afm::cli

@@ -54,4 +54,9 @@ struct ThesisRun {
 ThesisRun run_thesis(const std::string& data_dir, const std::string& campaign_pulloff,
                      const thesis::ReproduceOptions& options);
 
+/// The figure output option (-o,--output, or `name`) of a command that draws: .svg, .png,
+/// .pdf or .eps, checked when the options are parsed, before any work is done.
+CLI::Option* add_figure_output(CLI::App* sub, std::string& output, const std::string& name = "-o,--output",
+                               const std::string& what = "Output file");
+
 }  // namespace afm::cli

@@ -19,6 +19,7 @@
 #include "cli_common.hpp"
 #include "option_ranges.hpp"
 #include "output.hpp"
+#include "plot_common.hpp"
 #include "progress.hpp"
 #include "commands.hpp"
 #include "friction_cli.hpp"
@@ -35,7 +36,7 @@ struct Size {
 };
 
 void add_output(CLI::App* sub, std::string& output, Size& size) {
-  sub->add_option("-o,--output", output, "Output file (.svg or .png)")->required();
+  add_figure_output(sub, output)->required();
   sub->add_option("--width", size.width, "Width in pixels");
   sub->add_option("--height", size.height, "Height in pixels");
 }

@@ -84,7 +84,7 @@ struct RenderOptions {
   int height_px = 600;
 };
 
-/// Draws into `out` (.svg or .png). Throws afm::Error when gnuplot is missing (naming the
+/// Draws into `out` (.svg, .png, .pdf or .eps). Throws afm::Error when gnuplot is missing (naming the
 /// package to install) or fails, InvalidArgument for an empty figure or missing labels.
 void render(const Figure& fig, const std::filesystem::path& out, const RenderOptions& = {});
 void render(const HeatMap& map, const std::filesystem::path& out, const RenderOptions& = {});

@@ -52,7 +52,17 @@ std::string terminal(const std::filesystem::path& out, const RenderOptions& o) {
     return fmt::format("set terminal pngcairo size {},{} noenhanced font \"Helvetica,11\" background rgb \"white\"\n",
                        o.width_px, o.height_px);
   }
-  throw InvalidArgument("plot output '" + out.string() + "': expected a .svg or .png file name");
+  // Vector output for papers: the same layout at 96 px per inch (cairo terminals).
+  const double w_in = o.width_px / 96.0, h_in = o.height_px / 96.0;
+  if (ext == ".pdf") {
+    return fmt::format("set terminal pdfcairo size {:.4g}in,{:.4g}in noenhanced font \"Helvetica,10\" "
+                       "background rgb \"white\"\n", w_in, h_in);
+  }
+  if (ext == ".eps") {
+    return fmt::format("set terminal epscairo size {:.4g}in,{:.4g}in noenhanced font \"Helvetica,10\" "
+                       "background rgb \"white\"\n", w_in, h_in);
+  }
+  throw InvalidArgument("plot output '" + out.string() + "': expected a .svg, .png, .pdf or .eps file name");
 }
 
 void check(const Figure& f) {
