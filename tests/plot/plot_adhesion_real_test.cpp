@@ -59,7 +59,7 @@ TEST(PlotAdhesionReal, JpkForceMap4x4) {
   EXPECT_EQ(map.ny(), 4u);
   const auto h = map.heat_map();
   EXPECT_EQ(h.values.size(), 16u);
-  EXPECT_EQ(h.x_label, "stage position x (um)");
+  EXPECT_EQ(h.x_label, "stage position x (µm)");
   if (!afm::plot::find_gnuplot()) GTEST_FAIL() << "gnuplot is not installed";
   auto dir = afm::test::temp_dir("realmap");
   afm::plot::render(h, dir / "m.png", {640, 600});

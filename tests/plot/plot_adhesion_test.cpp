@@ -267,7 +267,7 @@ TEST(PlotAdhesion, HamakerCommandWritesTheChart) {
   r = afm::test::run_afm("plot hamaker -o '" + (dir / "h.svg").string() + "'");
   ASSERT_EQ(r.exit_code, 0) << r.err;
   const std::string svg = slurp(dir / "h.svg");
-  for (const char* s : {"Hamaker constant A (1e-20 J)", "DMT (computed, +- 95 %)", "JKR (computed, +- 95 %)",
+  for (const char* s : {"Hamaker constant A (10⁻²⁰ J)", "DMT (computed, ± 95 %)", "JKR (computed, ± 95 %)",
                         "literature", "PC(A) water A131"})
     EXPECT_NE(svg.find(s), std::string::npos) << s;
   fs::remove_all(dir);
@@ -306,7 +306,7 @@ TEST(PlotAdhesion, ShippedForceMapCellsArePerCurvePulloffs) {
   EXPECT_EQ(map.missing(), 0u);
   EXPECT_NE(map.note().find("2 of 64 curves failed"), std::string::npos) << map.note();
   const auto h = map.heat_map();
-  EXPECT_EQ(h.x_label, "stage position x (um)");
+  EXPECT_EQ(h.x_label, "stage position x (µm)");
   EXPECT_EQ(h.colorbar_label, "pull-off force F (nN)");
   EXPECT_DOUBLE_EQ(h.x0, 0.0);
   EXPECT_NEAR(h.dx, 0.5, 1e-9);
@@ -329,7 +329,7 @@ TEST(PlotAdhesion, MapCommandOnShippedMap) {
                          (dir / "m.svg").string() + "'");
   ASSERT_EQ(r.exit_code, 0) << r.err;
   const std::string svg = slurp(dir / "m.svg");
-  for (const char* s : {"stage position x (um)", "stage position y (um)", "contact slope dd/dz (-)"})
+  for (const char* s : {"stage position x (µm)", "stage position y (µm)", "contact slope dd/dz (-)"})
     EXPECT_NE(svg.find(s), std::string::npos) << s;
   EXPECT_EQ(afm::test::run_afm("plot map '" + kSample.string() + "' -o '" + (dir / "x.svg").string() + "'").exit_code, 2);
   EXPECT_EQ(afm::test::run_afm("plot map '" + kMap.string() + "'/map_0_0.csv.gz --quantity nope -o x.svg").exit_code, 1);
@@ -346,7 +346,7 @@ TEST(PlotAdhesion, ThesisReport) {
   const std::string html = slurp(dir / "r.html");
   for (const char* s : {"Thesis reproduction (Lomboy 2012, chapter 3)", "Table 3.2: pull-off forces",
                         "Table 3.6: Hamaker constants in air", "named inconsistency", "Hamaker constants vs literature",
-                        "Hamaker constant A (1e-20 J)", "Bergstrom", "table_3_6_3_7_hamaker.csv",
+                        "Hamaker constant A (10⁻²⁰ J)", "Bergstrom", "table_3_6_3_7_hamaker.csv",
                         "every published cell reproduced or a named inconsistency"})
     EXPECT_NE(html.find(s), std::string::npos) << s;
   // The mica air DMT cell, computed and published (Table 3.6: 10.76).
@@ -365,7 +365,7 @@ TEST(PlotAdhesion, ReportOnShippedMapAndCampaign) {
   ASSERT_EQ(r.exit_code, 0) << r.err;
   std::string html = slurp(dir / "m.html");
   for (const char* s : {"Force map", "8 x 8 cells from 64 curves", "2 of 64 curves failed", "Pull-off statistics",
-                        "synthetic map", "stage position x (um)", "contact point"})
+                        "synthetic map", "stage position x (µm)", "contact point"})
     EXPECT_NE(html.find(s), std::string::npos) << s;
   // Group table: 62 analysed, 2 rejected.
   EXPECT_NE(html.find("<td>synthetic map</td><td class=\"num\">62</td><td class=\"num\">2</td>"), std::string::npos);

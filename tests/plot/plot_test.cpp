@@ -114,3 +114,23 @@ TEST(Plot, PdfAndEpsOutputAndTheSuffixCheckedFirst) {
   EXPECT_EQ(r.err.find("Hamaker"), std::string::npos) << r.err;
   fs::remove_all(dir);
 }
+
+// Issue 21, units in figures: gnuplot is told the labels are UTF-8, and the Hamaker chart
+// and force-map axes write 10⁻²⁰ J, µm and ±, not 1e-20 J, um and +-.
+TEST(Plot, LabelsWriteUnitsAsInPrint) {
+  auto dir = afm::test::temp_dir("plotunits");
+  auto r = afm::test::run_afm("plot hamaker -o '" + (dir / "h.svg").string() + "'");
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  const std::string svg = slurp(dir / "h.svg");
+  EXPECT_NE(svg.find("Hamaker constant A (10⁻²⁰ J)"), std::string::npos);
+  EXPECT_NE(svg.find("DMT (computed, ± 95 %)"), std::string::npos);
+  EXPECT_EQ(svg.find("1e-20 J"), std::string::npos);
+  EXPECT_EQ(svg.find("+- 95"), std::string::npos);
+  r = afm::test::run_afm("plot map '" + (afm::test::source_dir() / "data/samples/force-map-8x8").string() +
+                         "'/*.csv.gz -o '" + (dir / "m.svg").string() + "'");
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  const std::string map = slurp(dir / "m.svg");
+  EXPECT_NE(map.find("stage position x (µm)"), std::string::npos);
+  EXPECT_EQ(map.find("(um)"), std::string::npos);
+  fs::remove_all(dir);
+}

@@ -193,11 +193,11 @@ void thesis_sections(report::Document& doc, const ReportOptions& o) {
     for (const auto& p : rep.problems) doc.paragraph("Problem: " + p);
     doc.table(verdict_table(rep, "3.2", "Table 3.2: pull-off forces against Si3N4 (nN), mean +- 95 %"));
     doc.table(verdict_table(rep, "3.3", "Table 3.3: Tabor parameters (thesis convention, R = 35 nm, D0 = 0.165 nm)"));
-    doc.table(verdict_table(rep, "3.6", "Table 3.6: Hamaker constants in air (x 1e-20 J), mean +- 95 %"));
-    doc.table(verdict_table(rep, "3.7", "Table 3.7: Hamaker constants in water (x 1e-20 J), A132, A131 by eq. 3.9"));
+    doc.table(verdict_table(rep, "3.6", "Table 3.6: Hamaker constants in air (× 10⁻²⁰ J), mean +- 95 %"));
+    doc.table(verdict_table(rep, "3.7", "Table 3.7: Hamaker constants in water (× 10⁻²⁰ J), A132, A131 by eq. 3.9"));
     if (!rep.monte_carlo.empty()) {
       report::Table t;
-      t.caption = "Monte Carlo (JCGM 101) vs GUM for the DMT Hamaker constants (x 1e-20 J)";
+      t.caption = "Monte Carlo (JCGM 101) vs GUM for the DMT Hamaker constants (× 10⁻²⁰ J)";
       t.header = {"row", "GUM", "+- 95 %", "MC mean", "MC low", "MC high", "reference"};
       for (const auto& m : rep.monte_carlo)
         t.rows.push_back({m.row, num(m.value, 2), num(m.u95, 2), num(m.mc.mean, 2), num(m.mc.low, 2),
@@ -217,7 +217,7 @@ void thesis_sections(report::Document& doc, const ReportOptions& o) {
              "literature values (diamonds).",
              {1100, 600});
   report::Table t;
-  t.caption = "Literature values (x 1e-20 J) and where they come from";
+  t.caption = "Literature values (× 10⁻²⁰ J) and where they come from";
   t.header = {"row", "DMT", "literature", "source"};
   for (const auto& b : bars)
     if (b.literature) t.rows.push_back({b.label, num(b.dmt, 2), num(*b.literature, 2), b.literature_source});

@@ -136,7 +136,7 @@ plot::Figure pulloff_figure(const PulloffDistribution& d, const PulloffFigureOpt
   // Mean +- 95 % of each population (one population: the group).
   auto mean_band = [&](const std::string& name, const stats::Summary& s, std::size_t ci) {
     f.lines.push_back({s.mean / unit, true,
-                       fmt::format("{}mean {:.2f} +- {:.2f} {}", name, s.mean / unit, s.ci95 / unit, u),
+                       fmt::format("{}mean {:.2f} ± {:.2f} {}", name, s.mean / unit, s.ci95 / unit, u),
                        kPopColor[ci % 4], false});
     if (s.n > 1) f.bands.push_back({(s.mean - s.ci95) / unit, (s.mean + s.ci95) / unit, "", kPopTint[ci % 4], true});
   };
@@ -210,18 +210,18 @@ std::vector<HamakerBar> hamaker_bars(const thesis::ThesisData& data, const thesi
 plot::Figure hamaker_figure(const std::vector<HamakerBar>& bars, const std::string& title) {
   if (bars.empty()) throw InvalidArgument("Hamaker chart: no Hamaker constant to draw");
   plot::Figure f;
-  f.title = !title.empty() ? title : "Hamaker constants against Si3N4 (thesis Tables 3.6/3.7), mean +- 95 %";
+  f.title = !title.empty() ? title : "Hamaker constants against Si3N4 (thesis Tables 3.6/3.7), mean ± 95 %";
   f.x_label = "material, environment, constant";
-  f.y_label = "Hamaker constant A (1e-20 J)";
+  f.y_label = "Hamaker constant A (10⁻²⁰ J)";
   f.key = "top right";
   plot::Series dmt, jkr, camp, lit;
-  dmt.label = "DMT (computed, +- 95 %)";
+  dmt.label = "DMT (computed, ± 95 %)";
   dmt.style = plot::Style::boxes;
   dmt.color = "#0072B2";
-  jkr.label = "JKR (computed, +- 95 %)";
+  jkr.label = "JKR (computed, ± 95 %)";
   jkr.style = plot::Style::errorbars;
   jkr.color = "#D55E00";
-  camp.label = "DMT from the campaign curves (+- 95 %)";
+  camp.label = "DMT from the campaign curves (± 95 %)";
   camp.style = plot::Style::errorbars;
   camp.color = "#009E73";
   lit.label = "literature";
@@ -508,8 +508,8 @@ plot::HeatMap ForceMapBuilder::heat_map(const std::string& title) const {
       m.dx = dx * 1e6;
       m.y0 = y0 * 1e6;
       m.dy = dy * 1e6;
-      m.x_label = "stage position x (um)";
-      m.y_label = "stage position y (um)";
+      m.x_label = "stage position x (µm)";
+      m.y_label = "stage position y (µm)";
     }
   }
   if (m.x_label.empty()) {

@@ -117,7 +117,7 @@ plot::Multiplot friction_setpoint(const friction::SetpointSeries& s, const frict
   const std::string pair = s.probe.empty() && s.sample.empty() ? std::string()
                                                                 : fmt::format("{}/{} ", s.probe, s.sample);
   mp.title = !title.empty() ? title
-                            : fmt::format("{}{}{}: mu = {:.4f} +- {:.4f} (95 %)", pair,
+                            : fmt::format("{}{}{}: mu = {:.4f} ± {:.4f} (95 %)", pair,
                                           s.environment.empty() ? "" : "in " + s.environment + ", ",
                                           file_name(s.source), r.mu, r.u95);
   mp.rows = 1;

@@ -41,7 +41,7 @@ std::string num(double v) {
   return fmt::format("{:.10g}", v);
 }
 
-std::string terminal(const std::filesystem::path& out, const RenderOptions& o) {
+std::string terminal_only(const std::filesystem::path& out, const RenderOptions& o) {
   auto ext = out.extension().string();
   std::transform(ext.begin(), ext.end(), ext.begin(), [](unsigned char c) { return std::tolower(c); });
   if (ext == ".svg") {
@@ -63,6 +63,11 @@ std::string terminal(const std::filesystem::path& out, const RenderOptions& o) {
                        "background rgb \"white\"\n", w_in, h_in);
   }
   throw InvalidArgument("plot output '" + out.string() + "': expected a .svg, .png, .pdf or .eps file name");
+}
+
+// Labels are UTF-8 (µm, 10⁻²⁰ J): gnuplot is told so before the terminal is set.
+std::string terminal(const std::filesystem::path& out, const RenderOptions& o) {
+  return "set encoding utf8\n" + terminal_only(out, o);
 }
 
 void check(const Figure& f) {
