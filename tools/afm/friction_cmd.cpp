@@ -736,7 +736,8 @@ void setup_friction(CLI::App& app) {
   }
   {
     auto o = std::make_shared<TableCmd>();
-    auto* sub = fr_app->add_subcommand("table", "Thesis-style friction table, pair x environment (like Table A.2)");
+    auto* sub = fr_app->add_subcommand(
+        "table", "Thesis-style friction table, pair x environment (like Table A.2); also reached as `afm table friction`");
     sub->add_option("--input", o->inputs, "Result JSON files, set-point series or Table A.2-style CSVs")->required();
     sub->add_option("--format", o->format, "markdown, csv, latex or json (default markdown)");
     sub->add_option("--digits", o->digits, "Decimals (default 3)");

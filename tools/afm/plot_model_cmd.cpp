@@ -194,7 +194,8 @@ void add_plot_model_subcommands(CLI::App& plot) {
     auto o = std::make_shared<DemPlotOptions>();
     auto* sub = plot.add_subcommand(
         "dem", "DEM and quasi-static curves vs the measured one (thesis Fig. 5.5); --convergence: pull-off vs "
-               "piezo/tip particle stiffness (Fig. 5.6)");
+               "piezo/tip particle stiffness (Fig. 5.6). Runs what `afm dem pulloff` / `dem convergence` run, with "
+               "the same options, and draws it");
     o->scenario = add_dem_scenario_options(sub);
     o->from_curve = sub->get_option("--from-curve");
     sub->add_option("--measured", o->measured, "Measured curve to draw beside the simulation (default: --from-curve's)");

@@ -134,7 +134,7 @@ void curve_sections(report::Document& doc, const ReportOptions& o, std::vector<F
       std::string pops = std::to_string(d.mixture.components);
       if (d.mixture.components > 1)
         for (const auto& p : d.mixture.populations)
-          pops += fmt::format("; {}: n = {}, {} +- {}", p.label, p.summary.n, num(p.summary.mean * 1e9, 2),
+          pops += fmt::format("; {}: n = {}, {} ± {}", p.label, p.summary.n, num(p.summary.mean * 1e9, 2),
                               num(p.summary.ci95 * 1e9, 2));
       t.rows.push_back({g.key, std::to_string(d.values.size()), std::to_string(g.rejected),
                         d.force ? "force (nN)" : "deflection (nm)", num(d.summary.mean * 1e9, 2),
@@ -145,7 +145,7 @@ void curve_sections(report::Document& doc, const ReportOptions& o, std::vector<F
     for (const auto& d : dists) {
       if (d.values.size() < 2) continue;
       doc.figure(figures::pulloff_figure(d, fo),
-                 fmt::format("Pull-off distribution of {} (n = {}): histogram, fitted populations, mean +- 95 %.",
+                 fmt::format("Pull-off distribution of {} (n = {}): histogram, fitted populations, mean ± 95 %.",
                              d.key, d.values.size()));
     }
   }
@@ -191,14 +191,14 @@ void thesis_sections(report::Document& doc, const ReportOptions& o) {
                               rep.ok() ? "every published cell reproduced or a named inconsistency"
                                        : "NOT reproduced"));
     for (const auto& p : rep.problems) doc.paragraph("Problem: " + p);
-    doc.table(verdict_table(rep, "3.2", "Table 3.2: pull-off forces against Si3N4 (nN), mean +- 95 %"));
+    doc.table(verdict_table(rep, "3.2", "Table 3.2: pull-off forces against Si3N4 (nN), mean ± 95 %"));
     doc.table(verdict_table(rep, "3.3", "Table 3.3: Tabor parameters (thesis convention, R = 35 nm, D0 = 0.165 nm)"));
-    doc.table(verdict_table(rep, "3.6", "Table 3.6: Hamaker constants in air (× 10⁻²⁰ J), mean +- 95 %"));
+    doc.table(verdict_table(rep, "3.6", "Table 3.6: Hamaker constants in air (× 10⁻²⁰ J), mean ± 95 %"));
     doc.table(verdict_table(rep, "3.7", "Table 3.7: Hamaker constants in water (× 10⁻²⁰ J), A132, A131 by eq. 3.9"));
     if (!rep.monte_carlo.empty()) {
       report::Table t;
       t.caption = "Monte Carlo (JCGM 101) vs GUM for the DMT Hamaker constants (× 10⁻²⁰ J)";
-      t.header = {"row", "GUM", "+- 95 %", "MC mean", "MC low", "MC high", "reference"};
+      t.header = {"row", "GUM", "± 95 %", "MC mean", "MC low", "MC high", "reference"};
       for (const auto& m : rep.monte_carlo)
         t.rows.push_back({m.row, num(m.value, 2), num(m.u95, 2), num(m.mc.mean, 2), num(m.mc.low, 2),
                           num(m.mc.high, 2), m.reference ? num(*m.reference, 2) : "-"});

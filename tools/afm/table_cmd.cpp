@@ -256,8 +256,10 @@ int run_table(const TableOptions& o) {
 
 void setup_table(CLI::App& app) {
   auto o = std::make_shared<TableOptions>();
-  auto* sub = app.add_subcommand("table", "Thesis-style table (material x environment, mean +- 95 %) from results");
-  sub->add_option("kind", o->kind, "hamaker, pulloff or friction")->required();
+  auto* sub = app.add_subcommand("table", "Thesis-style table (material x environment, mean ± 95 %) from results");
+  sub->add_option("kind", o->kind,
+                  "hamaker, pulloff or friction (`afm table friction` is the same command as `afm friction table`)")
+      ->required();
   sub->add_option("--input", o->inputs,
                   "Result files: `afm hamaker --json` or `afm pulloff --json` outputs (FILE[@ENVIRONMENT]); for "
                   "friction: set-point series, `afm friction setpoint --json` results or Table A.2-style CSV")
