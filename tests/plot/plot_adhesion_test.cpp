@@ -379,3 +379,39 @@ TEST(PlotAdhesion, ReportOnShippedMapAndCampaign) {
   EXPECT_EQ(html.find("Force map"), std::string::npos);  // no grid positions
   fs::remove_all(dir);
 }
+
+// Issue 21, the HTML report: a JPK-style table of results per curve (grid cell, stage
+// position, contact point, pull-off, snap-in, work, flags), files named below the folder
+// the inputs share (not the full path on every row), and the map section kept when map
+// files are mixed with a single curve. Expected values from data/README.md: cell (3, 4) at
+// (1.5, 2) um with a 40 nm pull-off deflection; cell (0, 7) has no retract.
+TEST(PlotAdhesion, ReportListsEveryCurveAndKeepsTheMapOfMixedInputs) {
+  need_gnuplot();
+  auto dir = afm::test::temp_dir("reportmixed");
+  auto r = afm::test::run_afm("report '" + kMap.string() + "'/*.csv.gz '" + (kData / "samples/silica-sample.csv").string() +
+                              "' --max-figures 1 -o '" + (dir / "m.html").string() + "'");
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  const std::string html = slurp(dir / "m.html");
+  EXPECT_NE(html.find("<h2>Results per curve</h2>"), std::string::npos);
+  EXPECT_NE(html.find("<h2>Force map</h2>"), std::string::npos);
+  EXPECT_NE(html.find("The map holds the 64 curves that carry a grid position; 1 curve without one"), std::string::npos);
+  const auto row = html.find("<tr><td>force-map-8x8/map_3_4.csv.gz</td><td class=\"num\">0</td><td class=\"num\">3, 4</td>"
+                             "<td class=\"num\">1.5, 2</td>");
+  ASSERT_NE(row, std::string::npos) << html.substr(html.find("Results per curve"), 1500);
+  // contact z, pull-off (nN), pull-off (nm): the three numbers after the position.
+  std::vector<double> nums;
+  for (std::size_t at = html.find("1.5, 2", row); nums.size() < 3;) {
+    at = html.find("<td class=\"num\">", at + 1);
+    nums.push_back(std::stod(html.substr(at + 16)));
+  }
+  EXPECT_NEAR(nums[2], 40.0, 1.0);                // pull-off deflection, nm
+  EXPECT_NEAR(nums[1], 0.485 * nums[2], 0.02);    // force = k d, nN (2 decimals)
+  EXPECT_NE(html.find("<td>force-map-8x8/map_0_7.csv.gz</td>"), std::string::npos);
+  EXPECT_NE(html.find("segment_missing"), std::string::npos);
+  // The full path is written once, in the provenance's list of input files, not on each row.
+  const std::string full = (kMap / "map_3_4.csv.gz").string();
+  std::size_t times = 0;
+  for (auto at = html.find(full); at != std::string::npos; at = html.find(full, at + 1)) ++times;
+  EXPECT_EQ(times, 1u);
+  fs::remove_all(dir);
+}

@@ -115,11 +115,12 @@ PulloffPass collect_pulloffs(const InputOptions& in, const std::string& group_by
             forces.emplace_back();
           }
           auto& g = out.groups[it->second];
+          std::optional<adhesion::PulloffResult> r;
           try {
-            const auto r = adhesion::analyze_pulloff(c, po);
-            if (r.ok()) {
-              g.deflection_m.push_back(*r.pulloff_deflection_m);
-              forces[it->second].push_back(r.pulloff_force_N);
+            r = adhesion::analyze_pulloff(c, po);
+            if (r->ok()) {
+              g.deflection_m.push_back(*r->pulloff_deflection_m);
+              forces[it->second].push_back(r->pulloff_force_N);
             } else {
               ++g.rejected;
             }
@@ -130,7 +131,7 @@ PulloffPass collect_pulloffs(const InputOptions& in, const std::string& group_by
             ++out.with_grid;
             if (map) map->add(c);
           }
-          if (on_curve) on_curve(file, index, c);
+          if (on_curve) on_curve(file, index, c, r ? &*r : nullptr);
         },
         out.errors);
   }
@@ -140,7 +141,7 @@ PulloffPass collect_pulloffs(const InputOptions& in, const std::string& group_by
     if (all)
       for (const auto& v : f) out.groups[i].force_N.push_back(*v);
   }
-  if (map && out.with_grid > 0 && out.with_grid == out.curves) out.map = std::move(map);
+  if (map && out.with_grid > 0) out.map = std::move(map);
   for (const auto& w : duplicate_warnings(out.duplicates)) std::cerr << "afm: warning: " << w << "\n";
   return out;
 }

@@ -22,7 +22,9 @@ struct PulloffPass {
   std::vector<FileError> errors;
   std::size_t curves = 0;     ///< curves read (analysed or not)
   std::size_t with_grid = 0;  ///< curves with a grid position
-  std::optional<figures::ForceMapBuilder> map;  ///< when every curve has a grid position
+  /// The curves with a grid position (all of them, or `with_grid` of `curves` when map
+  /// files are mixed with single curves).
+  std::optional<figures::ForceMapBuilder> map;
   std::vector<std::string> inputs;  ///< files that gave at least one curve
   /// Curves dropped as repeats of an earlier one (curve_identity.hpp), as `afm pulloff`.
   std::vector<Duplicate> duplicates;
@@ -35,7 +37,9 @@ struct PulloffPass {
 /// `on_curve`, when set, also sees every curve read (after the analysis). A curve whose
 /// data and calibration repeat an earlier one's (curve_identity.hpp) is skipped, listed in
 /// `duplicates` and warned about on stderr, one line per pair of files, as `afm pulloff`.
-using CurveVisitor = std::function<void(const std::string& file, std::size_t index, ForceCurve& c)>;
+/// `result` is the curve's pull-off analysis, or null when it could not run (missing metadata).
+using CurveVisitor = std::function<void(const std::string& file, std::size_t index, ForceCurve& c,
+                                        const adhesion::PulloffResult* result)>;
 PulloffPass collect_pulloffs(const InputOptions& in, const std::string& group_by,
                              const adhesion::PulloffOptions& po,
                              std::optional<figures::MapQuantity> map_quantity = std::nullopt,

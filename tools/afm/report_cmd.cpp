@@ -37,6 +37,65 @@ struct ReportOptions {
 
 std::string num(double v, int digits) { return fmt::format("{:.{}f}", v, digits); }
 
+// Files as the tables name them: the path below the folder all inputs share (printed once
+// in the caption), not the full path on every row.
+bool inside(const std::string& dir, const std::string& folder) {
+  return dir.compare(0, folder.size(), folder) == 0 &&
+         (dir.size() == folder.size() || folder.back() == '/' || dir[folder.size()] == '/');
+}
+
+std::string common_folder(const std::vector<std::string>& files) {
+  if (files.empty()) return {};
+  std::string prefix = std::filesystem::path(files.front()).parent_path().string();
+  for (const auto& f : files) {
+    const std::string dir = std::filesystem::path(f).parent_path().string();
+    while (!prefix.empty() && !inside(dir, prefix)) {
+      const std::string up = std::filesystem::path(prefix).parent_path().string();
+      prefix = up == prefix ? std::string() : up;  // "/" is its own parent
+    }
+  }
+  return prefix == "/" ? std::string() : prefix;
+}
+
+void strip_folder(report::Table& t, const std::string& folder) {
+  if (folder.empty()) return;
+  for (auto& row : t.rows)
+    if (!row.empty() && row[0].compare(0, folder.size() + 1, folder + "/") == 0) row[0] = row[0].substr(folder.size() + 1);
+  t.caption += " (files in " + folder + "/)";
+}
+
+// Results per curve, as JPK Data Processing lists them: curve, grid cell and stage position,
+// contact point, pull-off, snap-in, adhesion work, flags.
+constexpr std::size_t kMaxResultRows = 200;
+
+report::Table per_curve_table() {
+  report::Table t;
+  t.caption = "Pull-off analysis per curve (as `afm pulloff --csv --per-curve`)";
+  t.header = {"file", "curve", "grid (ix, iy)", "position (µm)", "contact z (nm)", "pull-off (nN)",
+              "pull-off (nm)", "snap-in (nN)", "work (fJ)", "flags"};
+  return t;
+}
+
+std::vector<std::string> per_curve_row(const std::string& file, std::size_t index, const ForceCurve& c,
+                                       const adhesion::PulloffResult* r) {
+  auto val = [](const std::optional<double>& v, double unit, int digits) {
+    return v ? fmt::format("{:.{}f}", *v / unit, digits) : std::string("-");
+  };
+  std::string grid = "-", position = "-";
+  if (const auto& g = c.meta.grid) {
+    if (g->ix && g->iy) grid = fmt::format("{}, {}", *g->ix, *g->iy);
+    if (g->x_m && g->y_m) position = fmt::format("{:.3g}, {:.3g}", *g->x_m / 1e-6, *g->y_m / 1e-6);
+  }
+  if (r == nullptr)
+    return {file, std::to_string(index), grid, position, "-", "-", "-", "-", "-", "not analysed (metadata missing)"};
+  std::string flags;
+  for (const auto& f : adhesion::flag_names(r->flags)) flags += (flags.empty() ? "" : ", ") + f;
+  const auto contact = r->contact.found ? std::optional<double>(r->contact.z_m) : std::nullopt;
+  return {file, std::to_string(index), grid, position, val(contact, 1e-9, 1),
+          val(r->pulloff_force_N, 1e-9, 2), val(r->pulloff_deflection_m, 1e-9, 2), val(r->snap_in_force_N, 1e-9, 2),
+          val(r->adhesion_work_J, 1e-15, 3), flags.empty() ? "-" : flags};
+}
+
 void curve_sections(report::Document& doc, const ReportOptions& o, std::vector<FileError>& errors,
                     std::size_t& ok_files) {
   report::Table summary;
@@ -54,9 +113,13 @@ void curve_sections(report::Document& doc, const ReportOptions& o, std::vector<F
     return v ? fmt::format("{:.6g}", *v / unit) : std::string("-");
   };
   const stats::Coverage coverage = stats::parse_coverage(o.coverage);
+  report::Table results = per_curve_table();
+  std::size_t results_not_listed = 0;
   const PulloffPass pass = collect_pulloffs(
       o.in, o.group_by, adhesion::PulloffOptions{}, figures::parse_map_quantity(o.quantity),
-      [&](const std::string& file, std::size_t index, ForceCurve& c) {
+      [&](const std::string& file, std::size_t index, ForceCurve& c, const adhesion::PulloffResult* r) {
+        if (results.rows.size() >= kMaxResultRows) ++results_not_listed;
+        else results.rows.push_back(per_curve_row(file, index, c, r));
         if (summary.rows.size() >= kMaxRows) {
           ++not_listed;
         } else {
@@ -76,6 +139,9 @@ void curve_sections(report::Document& doc, const ReportOptions& o, std::vector<F
     doc.input(f);
   }
   ok_files = pass.inputs.size();
+  const std::string folder = common_folder(pass.inputs);
+  strip_folder(summary, folder);
+  strip_folder(results, folder);
   doc.heading("Inputs");
   doc.table(summary);
   if (not_listed > 0)
@@ -155,9 +221,25 @@ void curve_sections(report::Document& doc, const ReportOptions& o, std::vector<F
     doc.heading("Force map");
     const std::string note = pass.map->note();
     doc.figure(pass.map->heat_map(),
-               fmt::format("{} map, {} x {} cells from {} curves.{}", figures::to_string(figures::parse_map_quantity(o.quantity)),
-                           pass.map->nx(), pass.map->ny(), pass.map->curves(), note.empty() ? "" : " " + note + "."),
+               fmt::format("{} map, {} x {} cells from {} curves.{}{}", figures::to_string(figures::parse_map_quantity(o.quantity)),
+                           pass.map->nx(), pass.map->ny(), pass.map->curves(), note.empty() ? "" : " " + note + ".",
+                           pass.with_grid < pass.curves
+                               ? fmt::format(" The map holds the {} curves that carry a grid position; {} {} "
+                                             "without one (single curves) {} in the tables above.",
+                                             pass.with_grid, pass.curves - pass.with_grid,
+                                             pass.curves - pass.with_grid == 1 ? "curve" : "curves",
+                                             pass.curves - pass.with_grid == 1 ? "is" : "are")
+                               : std::string()),
                {800, 700});
+  }
+  // Results per curve last: a long table would push the figures down the page.
+  if (!results.rows.empty()) {
+    doc.heading("Results per curve");
+    doc.table(results);
+    if (results_not_listed > 0)
+      doc.paragraph(fmt::format("... and {} more curves (the table lists the first {}; `afm pulloff --csv "
+                                "--per-curve` gives them all).",
+                                results_not_listed, kMaxResultRows));
   }
 }
 
