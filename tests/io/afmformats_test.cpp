@@ -359,6 +359,88 @@ TEST(AfmformatsH5, FuzzRegressionVlenReferenceToAMissingHeapObject) {
   fs::remove_all(dir);
 }
 
+TEST(AfmformatsH5, FuzzRegressionLocalHeapFreeListLoop) {
+  // Found by fuzz_afmformats-h5 (out of memory, > 8 GB in H5HL__fl_deserialize): the root
+  // group's local heap is at byte 680 (data segment of 88 bytes at byte 712, free list
+  // head at offset 16). The free block at offset 16 (byte 728) ends the list with the
+  // value 1; set to 16 it points to itself and libhdf5 1.10 allocates a list node per
+  // turn of the loop. The structure check walks the free list and refuses the loop.
+  std::string bytes = slurp(real_file(kH5));
+  ASSERT_GT(bytes.size(), 800u);
+  ASSERT_EQ(bytes.substr(680, 4), "HEAP");
+  ASSERT_EQ(bytes[688], 88);   // data segment size
+  ASSERT_EQ(bytes[696], 16);   // free list head
+  ASSERT_EQ(bytes[704], '\xc8');  // data segment address 712
+  ASSERT_EQ(bytes[728], 1);    // next free block: none
+  bytes[728] = 16;
+  const auto dir = afm::test::temp_dir("afh5-lheap");
+  afm::test::write_file(dir / "lheap.h5", bytes);
+  const std::string e = parse_error_of(dir / "lheap.h5");
+  EXPECT_NE(e.find("lheap.h5"), std::string::npos) << e;
+  EXPECT_NE(e.find("root group: local heap free list returns to offset 16 (a loop)"), std::string::npos) << e;
+  EXPECT_NE(e.find("byte 728"), std::string::npos) << e;
+  // A free block larger than what is left of the data segment (72 bytes from offset 16).
+  bytes[728] = 1;
+  bytes[736] = 73;
+  afm::test::write_file(dir / "lheap.h5", bytes);
+  const std::string e2 = parse_error_of(dir / "lheap.h5");
+  EXPECT_NE(e2.find("root group: local heap free block at offset 16 claims 73 bytes (16 to 72 fit)"),
+            std::string::npos) << e2;
+  EXPECT_NE(e2.find("byte 736"), std::string::npos) << e2;
+  fs::remove_all(dir);
+}
+
+TEST(AfmformatsH5, StructureCheckAcceptsWhatLibhdf5Writes) {
+  // libhdf5 itself (not libafm) writes a group of 600 subgroups, a multi-level B-tree by
+  // the default internal node K of 16, then removes every third one, which leaves free
+  // blocks in the local heap. The structure check must pass it: the error is the layout's.
+  const auto dir = afm::test::temp_dir("afh5-many");
+  const auto path = dir / "many.h5";
+  hid_t f = H5Fcreate(path.string().c_str(), H5F_ACC_TRUNC, H5P_DEFAULT, H5P_DEFAULT);
+  ASSERT_GE(f, 0);
+  for (int i = 0; i < 600; ++i) {
+    const std::string name = "group-with-a-long-name-" + std::to_string(i);
+    hid_t g = H5Gcreate2(f, name.c_str(), H5P_DEFAULT, H5P_DEFAULT, H5P_DEFAULT);
+    ASSERT_GE(g, 0);
+    H5Gclose(g);
+  }
+  for (int i = 0; i < 600; i += 3) H5Ldelete(f, ("group-with-a-long-name-" + std::to_string(i)).c_str(), H5P_DEFAULT);
+  H5Fclose(f);
+  const std::string bytes = slurp(path);
+  // The file holds what the test is about: a B-tree node above level 0, a local heap with
+  // a free list (head not 1, the end mark).
+  bool upper_level = false, free_list = false;
+  for (auto p = bytes.find("TREE"); p != std::string::npos; p = bytes.find("TREE", p + 1))
+    upper_level = upper_level || (bytes[p + 4] == 0 && bytes[p + 5] > 0);
+  for (auto p = bytes.find("HEAP"); p != std::string::npos; p = bytes.find("HEAP", p + 1))
+    free_list = free_list || bytes.substr(p + 16, 8) != std::string("\x01\0\0\0\0\0\0\0", 8);
+  EXPECT_TRUE(upper_level);
+  EXPECT_TRUE(free_list);
+  const std::string e = parse_error_of(path);
+  EXPECT_EQ(e.find("corrupt HDF5 structure"), std::string::npos) << e;
+  EXPECT_NE(e.find("not an afmformats export"), std::string::npos) << e;
+  fs::remove_all(dir);
+}
+
+TEST(AfmformatsH5, SymbolTableNodeWithMoreThan2KEntries) {
+  // The superblock's group leaf node K is 4 (bytes 16-17), so a symbol table node holds at
+  // most 8 entries (HDF5 File Format Specification III.B). Group "0"'s node at byte 6416
+  // holds 5; claiming 9 is refused before libhdf5 reads past the node's entries.
+  std::string bytes = slurp(real_file(kH5));
+  ASSERT_GT(bytes.size(), 6424u);
+  ASSERT_EQ(bytes[16], 4);
+  ASSERT_EQ(bytes.substr(6416, 4), "SNOD");
+  ASSERT_EQ(bytes[6422], 5);
+  bytes[6422] = 9;
+  const auto dir = afm::test::temp_dir("afh5-snod");
+  afm::test::write_file(dir / "snod.h5", bytes);
+  const std::string e = parse_error_of(dir / "snod.h5");
+  EXPECT_NE(e.find("snod.h5"), std::string::npos) << e;
+  EXPECT_NE(e.find("symbol table node with 9 entries, at most 2K = 8"), std::string::npos) << e;
+  EXPECT_NE(e.find("byte 6422"), std::string::npos) << e;
+  fs::remove_all(dir);
+}
+
 TEST(AfmformatsH5, ReadFromSeveralThreadsAtOnce) {
   // libafm reads HDF5 in process (no fork): an embedding program may read .h5 files from
   // several threads. Each thread reads the file 5 times and must see the oracle values.

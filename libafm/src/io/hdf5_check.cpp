@@ -4,7 +4,8 @@
 // its collection, and an attribute message whose datatype size runs past the message
 // (NULL dereference in H5A__close, also reached by a name size that is not the name's
 // length + 1); and leaking on a fill value message of an unknown version or a dataset
-// without a layout message. The walk below follows the layout of the HDF5 File
+// without a layout message; and allocating without end on a local heap whose free list
+// loops (H5HL__fl_deserialize). The walk below follows the layout of the HDF5 File
 // Format Specification 3.0 (superblock II.A, object header IV.A.1.a, symbol table
 // III.A/III.B/III.D, messages IV.A.2) and refuses every size or address that does not fit.
 // Version-2/3 superblocks and version-2 object headers carry Jenkins checksums that
@@ -50,6 +51,12 @@ class Walker {
     L_ = byte(sb + 14);
     if ((O_ != 2 && O_ != 4 && O_ != 8) || (L_ != 2 && L_ != 4 && L_ != 8)) {
       fail(sb + 13, fmt::format("superblock: size of offsets {} / lengths {}, expected 2, 4 or 8", O_, L_));
+    }
+    leaf_k_ = le(b_, sb + 16, 2);  // symbol table nodes hold at most 2 x leaf K entries
+    tree_k_ = le(b_, sb + 18, 2);  // group B-tree nodes at most 2 x internal K children
+    if (leaf_k_ == 0 || tree_k_ == 0) {
+      fail(sb + 16, fmt::format("superblock: group leaf node K {} / internal node K {}, expected at least 1",
+                                leaf_k_, tree_k_));
     }
     const std::uint64_t fields = sb + 24 + (version == 1 ? 4 : 0);
     need(fields, 4 * O_ + 2 * O_ + 24, "superblock");
@@ -149,53 +156,108 @@ class Walker {
     }
   }
 
-  /// The data segment (start, size) of a local heap.
+  /// The data segment (start, size) of a local heap (III.D): signature, version 0, a data
+  /// segment inside the file and a free list inside the data segment.
   std::pair<std::uint64_t, std::uint64_t> local_heap(std::uint64_t at, const std::string& what) const {
     if (at == kUndefined) fail(at, what + ": undefined local heap address");
     need(at, 8 + 2 * L_ + O_, what + " local heap");
     if (b_.compare(static_cast<std::size_t>(at), 4, "HEAP") != 0) fail(at, what + ": no 'HEAP' signature");
+    if (byte(at + 4) != 0) fail(at + 4, fmt::format("{}: local heap version {}, expected 0", what, byte(at + 4)));
     const std::uint64_t size = le(b_, at + 8, L_);
     const std::uint64_t data = addr(at + 8 + 2 * L_, what + " local heap data");
     if (data == kUndefined) fail(at, what + ": undefined local heap data address");
     need(data, size, what + " local heap data");
+    free_list(at, data, size, what);
     return {data, size};
   }
 
+  /// The free list of a local heap's data segment: per free block the offset of the next
+  /// one (1 ends the list, as libhdf5 writes it; the spec's undefined value too) and the
+  /// block's size, header included. libhdf5 1.10 follows the list without noticing a loop
+  /// and allocates a node per step (H5HL__fl_deserialize: a block pointing to itself grew
+  /// `afm inspect` past 8 GB, found by fuzzing). Each block must hold its 2L-byte header,
+  /// lie inside the segment and not be met twice; so the list has at most size / 2L blocks.
+  void free_list(std::uint64_t heap, std::uint64_t data, std::uint64_t size, const std::string& what) const {
+    const std::uint64_t end_mark = L_ == 8 ? kUndefined : (std::uint64_t{1} << (8 * L_)) - 1;
+    std::uint64_t block = le(b_, heap + 8 + L_, L_);
+    std::uint64_t field = heap + 8 + L_;  // where the current offset was read
+    std::set<std::uint64_t> seen;
+    std::uint64_t total = 0;
+    while (block != 1 && block != end_mark) {
+      if (block >= size || size - block < 2 * L_) {
+        fail(field, fmt::format("{}: local heap free block at offset {} is outside its {}-byte data segment", what,
+                                block, size));
+      }
+      if (!seen.insert(block).second) {
+        fail(field, fmt::format("{}: local heap free list returns to offset {} (a loop)", what, block));
+      }
+      const std::uint64_t at = data + block;
+      const std::uint64_t bytes = le(b_, at + L_, L_);
+      if (bytes < 2 * L_ || bytes > size - block || bytes > size - total) {
+        fail(at + L_, fmt::format("{}: local heap free block at offset {} claims {} bytes ({} to {} fit)", what,
+                                  block, bytes, 2 * L_, size - block));
+      }
+      total += bytes;
+      field = at;
+      block = le(b_, at, L_);
+    }
+  }
+
+  /// A node of a group's version-1 B-tree (III.A.1): signature, type 0, at most 2K entries,
+  /// each key a name in the group's local heap, each child a node of the level below.
   void group_tree(std::uint64_t at, std::pair<std::uint64_t, std::uint64_t> heap, const std::string& what,
-                  int depth, int level_guard) {
+                  int depth, int level_guard, int expect_level = -1) {
     if (at == kUndefined) return;  // an empty group
     if (level_guard > 64 || !trees_.insert(at).second) fail(at, what + ": B-tree loops or is too deep");
     need(at, 8 + 2 * O_, what + " B-tree node");
     if (b_.compare(static_cast<std::size_t>(at), 4, "TREE") != 0) fail(at, what + ": no 'TREE' signature");
     if (byte(at + 4) != 0) fail(at + 4, fmt::format("{}: B-tree node type {}, expected 0 (group)", what, byte(at + 4)));
     const unsigned level = byte(at + 5);
+    if (expect_level >= 0 && level != static_cast<unsigned>(expect_level))
+      fail(at + 5, fmt::format("{}: B-tree node of level {} below a node of level {}", what, level, expect_level + 1));
     const std::uint64_t entries = le(b_, at + 6, 2);
+    if (entries > 2 * tree_k_)
+      fail(at + 6, fmt::format("{}: B-tree node with {} entries, at most 2K = {}", what, entries, 2 * tree_k_));
+    addr(at + 8, what + " B-tree left sibling");
+    addr(at + 8 + O_, what + " B-tree right sibling");
     const std::uint64_t first = at + 8 + 2 * O_;
     need(first, (entries + 1) * L_ + entries * O_, what + " B-tree node");
+    for (std::uint64_t i = 0; i <= entries; ++i) heap_name(first + i * (L_ + O_), heap, what + " B-tree key");
     for (std::uint64_t i = 0; i < entries; ++i) {
       const std::uint64_t child = addr(first + L_ + i * (L_ + O_), what + " B-tree child");
-      if (level > 0) group_tree(child, heap, what, depth, level_guard + 1);
+      if (level > 0) group_tree(child, heap, what, depth, level_guard + 1, static_cast<int>(level) - 1);
       else symbol_node(child, heap, what, depth);
     }
   }
 
+  /// The NUL-terminated name at the heap offset stored at `at` (L bytes).
+  std::string heap_name(std::uint64_t at, std::pair<std::uint64_t, std::uint64_t> heap, const std::string& what) const {
+    const std::uint64_t offset = le(b_, at, L_);
+    if (offset >= heap.second)
+      fail(at, fmt::format("{}: name offset {} is outside its {}-byte heap", what, offset, heap.second));
+    const std::string_view rest = b_.substr(static_cast<std::size_t>(heap.first + offset),
+                                            static_cast<std::size_t>(heap.second - offset));
+    const std::size_t len = rest.find('\0');
+    if (len == std::string_view::npos) fail(at, what + ": name not terminated inside its heap");
+    return std::string(rest.substr(0, len));
+  }
+
+  /// A symbol table node (III.B): signature, version 1, at most 2K entries (III.C), each a
+  /// link name in the heap and an object header.
   void symbol_node(std::uint64_t at, std::pair<std::uint64_t, std::uint64_t> heap, const std::string& what,
                    int depth) {
     if (at == kUndefined) fail(at, what + ": undefined symbol table node");
     need(at, 8, what + " symbol table node");
     if (b_.compare(static_cast<std::size_t>(at), 4, "SNOD") != 0) fail(at, what + ": no 'SNOD' signature");
+    if (byte(at + 4) != 1) fail(at + 4, fmt::format("{}: symbol table node version {}, expected 1", what, byte(at + 4)));
     const std::uint64_t n = le(b_, at + 6, 2);
+    if (n > 2 * leaf_k_)
+      fail(at + 6, fmt::format("{}: symbol table node with {} entries, at most 2K = {}", what, n, 2 * leaf_k_));
     const std::uint64_t entry = 2 * O_ + 24;
     need(at + 8, n * entry, what + " symbol table node");
     for (std::uint64_t i = 0; i < n; ++i) {
       const std::uint64_t e = at + 8 + i * entry;
-      const std::uint64_t name_at = le(b_, e, O_);
-      if (name_at >= heap.second) fail(e, fmt::format("{}: link name offset {} is outside its {}-byte heap", what, name_at, heap.second));
-      const std::string_view rest = b_.substr(static_cast<std::size_t>(heap.first + name_at),
-                                              static_cast<std::size_t>(heap.second - name_at));
-      const std::size_t len = rest.find('\0');
-      if (len == std::string_view::npos) fail(e, what + ": link name not terminated inside its heap");
-      const std::string name = (what == "root group" ? "/" : what + "/") + std::string(rest.substr(0, len));
+      const std::string name = (what == "root group" ? "/" : what + "/") + heap_name(e, heap, what + " link");
       object(addr(e + O_, name), name, depth + 1);
     }
   }
@@ -330,6 +392,7 @@ class Walker {
   const std::string& file_;
   const HeapObjects& heaps_;
   std::size_t O_ = 8, L_ = 8;
+  std::uint64_t leaf_k_ = 4, tree_k_ = 16;
   std::set<std::uint64_t> visited_, trees_;
 };
 
