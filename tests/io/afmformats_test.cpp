@@ -390,6 +390,40 @@ TEST(AfmformatsH5, FuzzRegressionLocalHeapFreeListLoop) {
   fs::remove_all(dir);
 }
 
+TEST(AfmformatsH5, FuzzRegressionFilterPipelineFlagsAndClientData) {
+  // Found by fuzz_afmformats-h5 (libhdf5 lost a 56-byte block): the filter pipeline
+  // message of "/0/height (measured)" (56 bytes at byte 9048, version 1) holds deflate and
+  // fletcher32; fletcher32's flags are at bytes 9084-9085 and its client data count at
+  // 9086-9087 (both 0). The mutant had flags 0xfff6 and 65535 values. The structure check
+  // refuses reserved flag bits and client data that do not fit the message.
+  const std::string bytes = slurp(real_file(kH5));
+  ASSERT_GT(bytes.size(), 9104u);
+  ASSERT_EQ(bytes.substr(9040, 2), std::string("\x0b\0", 2));  // message type 0x000B
+  ASSERT_EQ(bytes[9042], 56);
+  ASSERT_EQ(bytes.substr(9080, 4), std::string("\x03\0\x10\0", 4));  // id 3, name of 16 bytes
+  ASSERT_EQ(bytes.substr(9084, 4), std::string(4, '\0'));
+  ASSERT_EQ(bytes.substr(9088, 10), "fletcher32");
+  const auto dir = afm::test::temp_dir("afh5-pline");
+  std::string flags = bytes;
+  flags[9084] = '\xf6';
+  flags[9085] = '\xff';
+  afm::test::write_file(dir / "pline.h5", flags);
+  const std::string e = parse_error_of(dir / "pline.h5");
+  EXPECT_NE(e.find("pline.h5"), std::string::npos) << e;
+  EXPECT_NE(e.find("byte 9084"), std::string::npos) << e;
+  EXPECT_NE(e.find("/0/height (measured): filter 1 (id 3) has flags 0xfff6, only bit 0 is defined"),
+            std::string::npos) << e;
+  std::string values = bytes;
+  values[9086] = '\xff';
+  values[9087] = '\xff';
+  afm::test::write_file(dir / "pline.h5", values);
+  const std::string e2 = parse_error_of(dir / "pline.h5");
+  EXPECT_NE(e2.find("byte 9086"), std::string::npos) << e2;
+  EXPECT_NE(e2.find("filter 1 (id 3) claims 65535 client data values, 0 bytes are left in its message"),
+            std::string::npos) << e2;
+  fs::remove_all(dir);
+}
+
 TEST(AfmformatsH5, StructureCheckAcceptsWhatLibhdf5Writes) {
   // libhdf5 itself (not libafm) writes a group of 600 subgroups, a multi-level B-tree by
   // the default internal node K of 16, then removes every third one, which leaves free

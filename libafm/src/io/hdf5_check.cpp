@@ -134,7 +134,7 @@ class Walker {
       case 0x03: datatype(p, size, what); break;
       case 0x05: version(p, size, what, "fill value", 1, 3); break;
       case 0x08: version(p, size, what, "data layout", 1, 4); break;
-      case 0x0B: version(p, size, what, "filter pipeline", 1, 2); break;
+      case 0x0B: pipeline(p, size, what); break;
       case 0x0C: attribute(p, size, what); break;
       case 0x10: {  // continuation: address, length
         small(O_ + L_);
@@ -272,6 +272,52 @@ class Walker {
     const unsigned v = byte(p);
     if (v < low || v > high)
       fail(p, fmt::format("{}: {} message version {}, expected {} to {}", what, message, v, low, high));
+  }
+
+  /// Filter pipeline message (IV.A.2.l): at most 32 filters, each with its reserved flag
+  /// bits zero (bit 0, optional, is the only one defined), its name NUL-terminated inside
+  /// the name length (version 1: a multiple of 8) and its client data values (4 bytes
+  /// each, version 1 padded to an even count) inside the message. libhdf5 1.10 decodes
+  /// the counts without comparing them to the message (found by fuzzing: a fletcher32
+  /// filter with flags 0xfff6 and 65535 client data values in a 56-byte message, after
+  /// which libhdf5 lost a 56-byte block in the fuzzer).
+  void pipeline(std::uint64_t p, std::uint64_t size, const std::string& what) const {
+    version(p, size, what, "filter pipeline", 1, 2);
+    const unsigned v = byte(p);
+    const std::uint64_t head = v == 1 ? 8 : 2;
+    if (size < head) fail(p, fmt::format("{}: filter pipeline message of {} bytes", what, size));
+    const unsigned n = byte(p + 1);
+    if (n > 32) fail(p + 1, fmt::format("{}: filter pipeline of {} filters, at most 32", what, n));
+    const std::uint64_t end = p + size;
+    std::uint64_t q = p + head;
+    for (unsigned i = 0; i < n; ++i) {
+      auto short_by = [&](std::uint64_t at, std::uint64_t bytes) {
+        if (bytes > end - at)
+          fail(at, fmt::format("{}: filter {} of the pipeline runs past its {}-byte message", what, i, size));
+      };
+      short_by(q, 2);
+      const std::uint64_t id = le(b_, q, 2);
+      const bool named = v == 1 || id >= 256;
+      short_by(q, named ? 8 : 6);
+      const std::uint64_t name = named ? le(b_, q + 2, 2) : 0;
+      const std::uint64_t at = named ? q + 4 : q + 2;
+      const std::uint64_t flags = le(b_, at, 2), values = le(b_, at + 2, 2);
+      if ((flags & ~std::uint64_t{1}) != 0)
+        fail(at, fmt::format("{}: filter {} (id {}) has flags {:#06x}, only bit 0 is defined", what, i, id, flags));
+      if (v == 1 && name % 8 != 0)
+        fail(q + 2, fmt::format("{}: filter {} name length {} is not a multiple of 8", what, i, name));
+      q = at + 4;
+      short_by(q, name);
+      if (name > 0 && b_.substr(static_cast<std::size_t>(q), static_cast<std::size_t>(name)).find('\0') == std::string_view::npos)
+        fail(q, fmt::format("{}: filter {} name is not NUL-terminated inside its {} bytes", what, i, name));
+      q += name;
+      const std::uint64_t data = 4 * (values + (v == 1 ? values % 2 : 0));
+      if (data > end - q) {
+        fail(at + 2, fmt::format("{}: filter {} (id {}) claims {} client data values, {} bytes are left in its message",
+                                 what, i, id, values, end - q));
+      }
+      q += data;
+    }
   }
 
   /// Dataspace message (IV.A.2.b); returns the number of elements (1 for scalar).
