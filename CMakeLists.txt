@@ -33,6 +33,8 @@ find_package(ZLIB REQUIRED)
 find_package(PkgConfig REQUIRED)
 # Debian's libzip CMake config names tools from other packages (zipcmp); use pkg-config.
 pkg_check_modules(LIBZIP REQUIRED IMPORTED_TARGET libzip)
+# libdeflate inflates whole zip entries (JPK channels) 1.7x faster than zlib (docs/performance.md).
+pkg_check_modules(LIBDEFLATE REQUIRED IMPORTED_TARGET libdeflate)
 pkg_check_modules(HDF5 REQUIRED IMPORTED_TARGET hdf5-serial)
 pkg_check_modules(CRYPTO REQUIRED IMPORTED_TARGET libcrypto)
 find_path(FAST_FLOAT_INCLUDE_DIR fast_float/fast_float.h REQUIRED)

@@ -21,7 +21,7 @@ target_include_directories(afm
 target_compile_features(afm PUBLIC cxx_std_20)
 target_link_libraries(afm
   PRIVATE afm_warnings Eigen3::Eigen Ceres::ceres GSL::gsl fmt::fmt nlohmann_json::nlohmann_json
-          tomlplusplus::tomlplusplus PkgConfig::LIBZIP ZLIB::ZLIB PkgConfig::HDF5
+          tomlplusplus::tomlplusplus PkgConfig::LIBZIP PkgConfig::LIBDEFLATE ZLIB::ZLIB PkgConfig::HDF5
           PkgConfig::CRYPTO)
 target_compile_definitions(afm PRIVATE AFM_VERSION="${PROJECT_VERSION}")
 # The library's exported functions are not interposed by other objects, so the compiler

@@ -18,7 +18,7 @@ done
 pkgs=(build-essential cmake pkg-config
       libeigen3-dev libgsl-dev libceres-dev libcli11-dev libfmt-dev
       libgtest-dev libgmock-dev libbenchmark-dev
-      zlib1g-dev libzip-dev libfast-float-dev libhdf5-dev
+      zlib1g-dev libzip-dev libdeflate-dev libfast-float-dev libhdf5-dev
       nlohmann-json3-dev libtomlplusplus-dev libssl-dev gnuplot-nox)
 if [ "$want_test" = 1 ]; then
   pkgs+=(clang libclang-rt-14-dev lammps chromium python3 python3-h5py)

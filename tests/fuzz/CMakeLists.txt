@@ -22,7 +22,7 @@ target_include_directories(afm_fuzz_io
   PRIVATE ${FAST_FLOAT_INCLUDE_DIR})
 target_compile_definitions(afm_fuzz_io PRIVATE AFM_VERSION="${PROJECT_VERSION}")
 target_link_libraries(afm_fuzz_io
-  PUBLIC fmt::fmt nlohmann_json::nlohmann_json PkgConfig::LIBZIP ZLIB::ZLIB PkgConfig::HDF5
+  PUBLIC fmt::fmt nlohmann_json::nlohmann_json PkgConfig::LIBZIP PkgConfig::LIBDEFLATE ZLIB::ZLIB PkgConfig::HDF5
          PkgConfig::CRYPTO)
 
 add_custom_target(afm_fuzzers)

@@ -179,6 +179,47 @@ TEST_F(JpkCorrupt, WrongEntrySizeInTheCentralDirectoryNamesTheEntry) {
   }
 }
 
+TEST_F(JpkCorrupt, DeflatedEntryLyingAboutItsSizeOrCrcNamesTheEntry) {
+  // Whole deflated entries are inflated by libdeflate (io/zip.cpp inflate_whole) and checked
+  // against the central directory's size and CRC-32 (offsets +24 and +16 of its record).
+  auto es = entries_of(jpk_file("fmt-jpk-fd_spot3-0192.jpk-force"));
+  const std::string name = "segments/0/channels/height.dat";
+  const std::uint32_t real = static_cast<std::uint32_t>(find_entry(es, name)->data.size());
+  ASSERT_EQ(real, 4000u);  // 1000 samples of 4 bytes
+  struct Case {
+    std::size_t field;
+    std::uint32_t value;
+    std::string message;
+  };
+  const std::vector<Case> cases = {
+      {24, real + 8, "zip: entry truncated: 4000 of 4008 bytes"},
+      {24, 1000, "zip: entry holds more than the 1000 bytes its header states"},
+      {16, 0x12345678, "zip: entry corrupt (CRC error)"},
+  };
+  for (const auto& c : cases) {
+    SCOPED_TRACE(c.message);
+    const auto p = write_zip(dir_ / "d.jpk-force", es);
+    std::string bytes = read_bytes(p);
+    std::size_t cd = bytes.find(std::string("PK\x01\x02", 4));
+    bool patched = false;
+    for (; cd != std::string::npos; cd = bytes.find(std::string("PK\x01\x02", 4), cd + 4)) {
+      std::uint16_t len = 0, method = 0;
+      std::memcpy(&len, &bytes[cd + 28], 2);
+      std::memcpy(&method, &bytes[cd + 10], 2);
+      if (bytes.compare(cd + 46, len, name) != 0) continue;
+      ASSERT_EQ(method, 8);  // deflated
+      std::memcpy(&bytes[cd + c.field], &c.value, 4);
+      patched = true;
+    }
+    ASSERT_TRUE(patched);
+    std::ofstream(p, std::ios::binary | std::ios::trunc) << bytes;
+    auto e = parse_error(p);
+    ASSERT_TRUE(e);
+    EXPECT_EQ(e->where().entry, "entry " + name) << e->what();
+    EXPECT_NE(std::string(e->what()).find(c.message), std::string::npos) << e->what();
+  }
+}
+
 TEST_F(JpkCorrupt, HeaderPromisingMorePointsAndChannelsLoadsWithWarnings) {
   auto es = entries_of(jpk_file("fmt-jpk-fd_spot3-0192.jpk-force"));
   auto* h = find_entry(es, "segments/0/segment-header.properties");

@@ -4,6 +4,7 @@
 #include <cctype>
 #include <unordered_map>
 
+#include <libdeflate.h>
 #include <zip.h>
 
 #include "afm/error.hpp"
@@ -40,6 +41,7 @@ ZipArchive::ZipArchive(std::string_view bytes, std::string file, std::uint64_t m
   }
   zip_error_fini(&err);
   // Deflate cannot exceed ~1032:1; allow that over the whole archive size.
+  archive_bytes_ = bytes.size();
   max_entry_bytes_ = static_cast<std::uint64_t>(bytes.size()) * 1032u + 4096u;
   const zip_int64_t n = zip_get_num_entries(impl_->za, 0);
   for (zip_int64_t i = 0; i < n; ++i) {
@@ -100,6 +102,11 @@ std::optional<ZipArchive::Prefix> ZipArchive::read_prefix(const std::string& nam
     throw_unpacked_limit(file_, where, "zip: the entry unpacks to " + std::to_string(st.size) + " bytes,",
                          max_unpacked_);
   }
+  if (whole && (st.valid & ZIP_STAT_COMP_SIZE) && (st.valid & ZIP_STAT_COMP_METHOD) && (st.valid & ZIP_STAT_CRC) &&
+      st.comp_method == ZIP_CM_DEFLATE && st.comp_size <= archive_bytes_ &&
+      (!(st.valid & ZIP_STAT_ENCRYPTION_METHOD) || st.encryption_method == ZIP_EM_NONE)) {
+    return inflate_whole(it->second, st.size, st.comp_size, st.crc, where);
+  }
   zip_file_t* zf = zip_fopen_index(impl_->za, it->second, 0);
   if (zf == nullptr) {
     throw ParseError(file_, where,
@@ -124,6 +131,57 @@ std::optional<ZipArchive::Prefix> ZipArchive::read_prefix(const std::string& nam
     throw ParseError(file_, where,
                      "zip: entry truncated: " + std::to_string(got) + " of " +
                          std::to_string(want) + " bytes");
+  }
+  return out;
+}
+
+namespace {
+
+struct DecompressorFree {
+  void operator()(libdeflate_decompressor* d) const { libdeflate_free_decompressor(d); }
+};
+
+/// One libdeflate decompressor per thread (it holds ~32 kB of tables; reused across entries).
+libdeflate_decompressor* decompressor() {
+  thread_local std::unique_ptr<libdeflate_decompressor, DecompressorFree> d(libdeflate_alloc_decompressor());
+  return d.get();
+}
+
+}  // namespace
+
+// A whole deflated entry: its compressed bytes (libzip, ZIP_FL_COMPRESSED) inflated in one
+// call by libdeflate into a buffer of the stated size, then the CRC-32 of the zip header
+// checked. libdeflate inflates these entries 1.7x faster than zlib through libzip (JPK map
+// channels, docs/performance.md). The same errors as libzip's path: more than stated,
+// fewer than stated, a corrupt stream or a CRC mismatch.
+ZipArchive::Prefix ZipArchive::inflate_whole(std::uint64_t index, std::uint64_t size, std::uint64_t comp_size,
+                                           std::uint32_t crc, const FileLocation& where) const {
+  zip_file_t* zf = zip_fopen_index(impl_->za, index, ZIP_FL_COMPRESSED);
+  if (zf == nullptr) {
+    throw ParseError(file_, where, std::string("zip: cannot open the entry (") + zip_strerror(impl_->za) + ")");
+  }
+  std::string packed(static_cast<std::size_t>(comp_size), '\0');
+  const zip_int64_t got = zip_fread(zf, packed.data(), packed.size());
+  std::string err = got < 0 ? zip_file_strerror(zf) : "";
+  zip_fclose(zf);
+  if (got < 0) throw ParseError(file_, where, "zip: entry corrupt (" + err + ")");
+  packed.resize(static_cast<std::size_t>(got));
+  Prefix out;
+  out.stated_size = size;
+  out.bytes.assign(static_cast<std::size_t>(size), '\0');
+  std::size_t n = 0;
+  const libdeflate_result r =
+      libdeflate_deflate_decompress(decompressor(), packed.data(), packed.size(), out.bytes.data(), out.bytes.size(), &n);
+  if (r == LIBDEFLATE_INSUFFICIENT_SPACE) {
+    throw ParseError(file_, where, "zip: entry holds more than the " + std::to_string(size) + " bytes its header states");
+  }
+  if (r != LIBDEFLATE_SUCCESS) throw ParseError(file_, where, "zip: entry corrupt (Zlib error: data error)");
+  if (n != size) {
+    throw ParseError(file_, where,
+                     "zip: entry truncated: " + std::to_string(n) + " of " + std::to_string(size) + " bytes");
+  }
+  if (libdeflate_crc32(0, out.bytes.data(), out.bytes.size()) != crc) {
+    throw ParseError(file_, where, "zip: entry corrupt (CRC error)");
   }
   return out;
 }

@@ -13,6 +13,7 @@
 #include <string_view>
 #include <vector>
 
+#include "afm/error.hpp"
 #include "afm/io.hpp"
 
 namespace afm::io::detail {
@@ -57,6 +58,10 @@ class ZipArchive {
   std::unique_ptr<Impl> impl_;
   std::vector<std::string> names_;
   std::string file_;
+  /// A whole deflated entry inflated by libdeflate (read_prefix with the whole entry).
+  Prefix inflate_whole(std::uint64_t index, std::uint64_t size, std::uint64_t comp_size, std::uint32_t crc,
+                       const FileLocation& where) const;
+  std::uint64_t archive_bytes_ = 0;
   std::uint64_t max_entry_bytes_ = 0;
   std::uint64_t max_unpacked_ = kDefaultMaxUnpackedBytes;
 };
