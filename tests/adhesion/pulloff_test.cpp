@@ -2,9 +2,14 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <cstdint>
+#include <random>
+#include <utility>
+#include <vector>
 
 #include "afm/adhesion.hpp"
 #include "afm/error.hpp"
+#include "afm/simulate.hpp"
 
 namespace ad = afm::adhesion;
 
@@ -247,4 +252,131 @@ TEST(Options, FixedBaselineWindow) {
   ASSERT_TRUE(r.ok());
   EXPECT_LE(r.retract_baseline.z_hi_m, 100e-9);
   EXPECT_NEAR(*r.pulloff_deflection_m, 30e-9, 0.3e-9);
+}
+
+// Issue 15 item 7: baseline extrapolation. A test-local closed-form curve (no libafm
+// generator): rigid contact at z_s, a tilted baseline b z near the surface, and far from it
+// a smooth bump (an interference-like hump) that no line fits. The retract sticks to the
+// contact line down to -delta and snaps off to the baseline; one z sample sits exactly on
+// the snap-off. A window reaching into the bump fails the lack-of-fit test; a line fitted
+// there and extrapolated to the snap-off biases the pull-off. The baseline must be fitted
+// on data next to where it is used (at most a quarter of its window's length away).
+namespace {
+
+struct BumpyCurve {
+  std::vector<double> az, ad, rz, rd;
+  double delta = 0.0, tilt = 0.0, z_surface = 0.0, noise = 0.0;
+};
+
+// Standard normal from two mt19937_64 draws (Box-Muller), the same on every platform.
+double box_muller(std::mt19937_64& g) {
+  constexpr double two_pi = 6.283185307179586;
+  const double u1 = (static_cast<double>(g() >> 11) + 0.5) * 0x1.0p-53;
+  const double u2 = (static_cast<double>(g() >> 11) + 0.5) * 0x1.0p-53;
+  return std::sqrt(-2.0 * std::log(u1)) * std::cos(two_pi * u2);
+}
+
+BumpyCurve bumpy_curve(double bump_m, std::uint64_t seed) {
+  BumpyCurve c;
+  c.delta = 4e-9;
+  c.tilt = 0.01;  // 1 % virtual deflection: 20 nm over the 2 um baseline
+  c.z_surface = 2.0e-6;
+  c.noise = 0.1e-9;
+  const double h = 1e-9;  // z step
+  const double z_snap = c.z_surface - c.delta;
+  // Far-end bump: a Gaussian hump 0.3 um from the far end, 0.1 um wide (1/e half width).
+  auto base = [&](double z) {
+    const double u = (z - 0.3e-6) / 0.1e-6;
+    return 3e-9 + c.tilt * z + bump_m * std::exp(-u * u);
+  };
+  std::mt19937_64 g(seed);
+  // Grid z_k = z_snap + k h, from the far end (z >= 0) to 60 nm past the surface.
+  const long k0 = -static_cast<long>(std::floor(z_snap / h)), k1 = static_cast<long>(std::floor((c.z_surface + 60e-9 - z_snap) / h));
+  for (long k = k0; k <= k1; ++k) {
+    const double z = z_snap + static_cast<double>(k) * h;
+    const double contact = z > c.z_surface ? z - c.z_surface : 0.0;
+    c.az.push_back(z);
+    c.ad.push_back(base(z) + contact + c.noise * box_muller(g));
+  }
+  for (long k = k1; k >= k0; --k) {
+    const double z = z_snap + static_cast<double>(k) * h;
+    const double stuck = z >= z_snap ? z - c.z_surface : 0.0;  // contact line down to -delta
+    c.rz.push_back(z);
+    c.rd.push_back(base(z) + stuck + c.noise * box_muller(g));
+  }
+  return c;
+}
+
+}  // namespace
+
+TEST(Pulloff, BaselineIsNotExtrapolatedFromABumpyFarWindow) {
+  // Measured on the same curves (Python copy of this generator) before the change: the
+  // 2 nm hump failed the far windows, the far 60 % was used 0.8 um from the snap-off and
+  // the pull-off came out 3.28 nm (-18 %); the 3 nm hump passed the far 90 % window with
+  // the window's own (misfit) correlation in the lack-of-fit test: 3.59 nm (-10 %).
+  for (const auto& [bump, seed] : {std::pair{2e-9, 71u}, std::pair{2e-9, 72u}, std::pair{3e-9, 73u}}) {
+    const BumpyCurve c = bumpy_curve(bump, seed);
+    const auto r = ad::analyze_pulloff(c.az, c.ad, c.rz, c.rd, 0.5, {});
+    ASSERT_TRUE(r.pulloff_deflection_m) << "seed " << seed;
+    // Truth: delta plus the noise of the recorded minimum sample and of the baseline at
+    // the snap-off (5 sigma of the sample noise: a false alarm of 6e-7).
+    EXPECT_NEAR(*r.pulloff_deflection_m, c.delta, 5.0 * c.noise) << "seed " << seed;
+    const auto& b = r.retract_baseline;
+    EXPECT_TRUE(b.tilted) << "seed " << seed;
+    EXPECT_NEAR(b.slope, c.tilt, 1e-3) << "seed " << seed;
+    EXPECT_LE(b.extrapolation_m, 0.25 * (b.z_hi_m - b.z_lo_m)) << "seed " << seed;
+    EXPECT_FALSE(r.flags & ad::kBaselineExtrapolated) << "seed " << seed;
+    // The approach baseline too; the contact at z_s within a sixth of the ratio-of-variances
+    // window (3 % of the 2061 approach samples = 61 samples of 1 nm).
+    EXPECT_LE(r.approach_baseline.extrapolation_m,
+              0.25 * (r.approach_baseline.z_hi_m - r.approach_baseline.z_lo_m));
+    EXPECT_NEAR(r.contact.z_m, c.z_surface, 10e-9) << "seed " << seed;
+  }
+}
+
+TEST(Pulloff, TiltedBaselineChosenOverFlatByTheFTest) {
+  // Without the bump the whole far range is one tilted line: the widest window fits,
+  // and the tilt is kept because the flat model's residual is significantly larger.
+  const BumpyCurve c = bumpy_curve(0.0, 74);
+  const auto r = ad::analyze_pulloff(c.az, c.ad, c.rz, c.rd, 0.5, {});
+  ASSERT_TRUE(r.pulloff_deflection_m);
+  EXPECT_NEAR(*r.pulloff_deflection_m, c.delta, 5.0 * c.noise);
+  EXPECT_TRUE(r.retract_baseline.tilted);
+  EXPECT_NEAR(r.retract_baseline.slope, c.tilt, 2e-4);
+  EXPECT_NEAR(r.retract_baseline.z_lo_m, c.rz.back(), 2e-9);  // starts at the far end
+  EXPECT_NEAR(r.retract_baseline.noise_rms, c.noise, 0.1 * c.noise);
+}
+
+// Issue 15 item 7: an approach baseline window must end before the jump to contact, on the
+// first pass and on the refit. A simulated tip in humid air with a large meniscus (the
+// diagnosis evaluation's capillary case, seed 1006: k 0.485 N/m, R 30 nm, A 1e-19 J,
+// bridge 8e-24 m^3, noise 0.2 nm): its approach is short (40 nm start gap), so the far 30 %
+// of it reaches the jump; a window over the jump reads the jump as noise (7 nm before).
+TEST(Pulloff, ApproachBaselineEndsBeforeTheJumpToContact) {
+  afm::sim::SimulationParameters p;
+  p.spring_constant_N_per_m = 0.485;
+  p.tip_radius_m = 30e-9;
+  p.hamaker_J = 10e-20;
+  p.noise_m = 0.2e-9;
+  p.seed = 1006;
+  p.baseline_offset_m = 5e-9;
+  p.points = 2000;
+  p.start_gap_m = 40e-9;
+  p.press_travel_m = 40e-9;
+  afm::sim::Capillary cap;
+  cap.volume_m3 = 8e-24;
+  const std::vector<afm::sim::Effect> effects{cap};
+  const auto sim = afm::sim::simulate(p, effects);
+  ASSERT_TRUE(sim.snap_in_z_m);
+  const auto r = ad::analyze_pulloff(sim.curve);
+  ASSERT_TRUE(r.contact.found);
+  // The baseline's window ends before the last stable approach point (the jump's start).
+  EXPECT_LT(r.approach_baseline.z_hi_m, *sim.snap_in_z_m);
+  // Its noise is the simulator's 0.2 nm: the rms of n samples has a standard error of
+  // sigma / sqrt(2 n); 5 of them (a false alarm of 6e-7). A window over the jump: 7 nm.
+  const double se = 0.2e-9 / std::sqrt(2.0 * static_cast<double>(r.approach_baseline.kept));
+  EXPECT_NEAR(r.approach_baseline.noise_rms, 0.2e-9, 5.0 * se);
+  // Every window ends before the jump: the baseline is used at most a quarter of its
+  // length past its window.
+  EXPECT_FALSE(r.flags & ad::kBaselineExtrapolated);
 }

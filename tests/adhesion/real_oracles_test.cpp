@@ -143,3 +143,23 @@ TEST(RealOracles, MaxOfNThresholdIsTheSidakQuantile) {
   // n = 1000: per-sample rate 1 - 0.999^(1/1000) = 1.0005e-6, Q^-1 = 4.753.
   EXPECT_NEAR(ad::max_of_n_threshold(1e-3, 1000.0), 4.753, 2e-3);
 }
+
+// Item 7 on LRCol0's approach: its far end is curved (the deflection falls 1.1 nm from
+// z = -6.07 to -4.9 um) and then flat to within 0.05 nm (100 nm bin means, by hand on the
+// converted channels) until -2.7 um; it rises in the -2.6 um bin (+0.4 nm, 15 sigma) and
+// the retract leaves contact at -2.47 um (SOURCES.md). A baseline fitted on the curved far
+// end and extrapolated put the rov contact at -3.15 um, where the data are flat.
+// (piecewise, a constant and a straight line, puts the split of this curved onset at
+// -2.36 um, before and after the change: not asserted here.)
+TEST(RealOracles, LRCol0ContactWhereTheApproachRises) {
+  for (auto m : {ad::ContactMethod::ratio_of_variances}) {
+    const auto r = first("ibw/LRCol0_MS_LG7d0001.ibw", m);
+    ASSERT_TRUE(r.contact.found) << ad::to_string(m);
+    EXPECT_FALSE(has(r, ad::kContactUncertain)) << ad::to_string(m);
+    EXPECT_GE(r.contact.z_m, -2.70e-6) << ad::to_string(m);
+    EXPECT_LE(r.contact.z_m, -2.45e-6) << ad::to_string(m);
+    const auto& b = r.approach_baseline;
+    EXPECT_LE(b.extrapolation_m, 0.25 * (b.z_hi_m - b.z_lo_m)) << ad::to_string(m);
+    EXPECT_FALSE(has(r, ad::kBaselineExtrapolated)) << ad::to_string(m);
+  }
+}

@@ -40,7 +40,7 @@ struct PulloffCmdOptions {
   std::string populations = "auto";
   std::string contact_method = "rov";
   std::string baseline = "auto";
-  double baseline_fraction = 0.6;
+  double baseline_fraction = baseline::Options{}.fraction;
   unsigned threads = 0;
 };
 
@@ -436,6 +436,15 @@ int run_pulloff(const PulloffCmdOptions& o) {
       j["approach_baseline_extrapolation_m"] = r.approach_baseline.valid
                                                    ? nlohmann::json(r.approach_baseline.extrapolation_m)
                                                    : nlohmann::json(nullptr);
+      // The fit windows (piezo z, m) and models behind those distances.
+      auto window = [](const baseline::LineFit& f) {
+        return f.valid ? nlohmann::json::array({f.z_lo_m, f.z_hi_m}) : nlohmann::json(nullptr);
+      };
+      j["baseline_window_m"] = window(r.retract_baseline);
+      j["approach_baseline_window_m"] = window(r.approach_baseline);
+      j["baseline_tilted"] = r.retract_baseline.valid ? nlohmann::json(r.retract_baseline.tilted) : nlohmann::json(nullptr);
+      j["approach_baseline_tilted"] =
+          r.approach_baseline.valid ? nlohmann::json(r.approach_baseline.tilted) : nlohmann::json(nullptr);
       j["spring_constant_N_per_m"] = opt(r.spring_constant_N_per_m);
       j["tip_radius_m"] = opt(rec.tip_radius_m);
       j["youngs_modulus_Pa"] = opt(rec.youngs_modulus_Pa);  // sample, from the file
@@ -633,7 +642,8 @@ void setup_pulloff(CLI::App& app) {
                   "30 % of each segment's z range)")
       ->capture_default_str();
   sub->add_option("--baseline-fraction", opts->baseline_fraction,
-                  "auto baseline: fraction of the non-contact z range used, farthest first")
+                  "auto baseline: when no window within the extrapolation bound fits a line, the "
+                  "farthest fraction of the non-contact z range is used (flagged baseline_extrapolated)")
       ->capture_default_str();
   sub->add_option("--threads", opts->threads, "Worker threads (default: all cores)");
   sub->add_flag("--quiet,-q", opts->quiet, "No progress bar");

@@ -100,10 +100,13 @@ enum Flag : std::uint32_t {
   kPulloffNotSignificant = 1u << 5,  ///< a dip next to the leave-contact point, below its
                                      ///< max-of-N threshold (value not reported)
   kContactUncertain = 1u << 6,  ///< no contact candidate passed the sustained-rise test
+  /// The automatic baseline of a segment is used more than a quarter of its window's
+  /// length past the window (docs/adhesion.md "Baseline window and model").
+  kBaselineExtrapolated = 1u << 7,
 };
 /// Names of the flags set in `flags`, in the order above: "no_adhesion", "no_contact",
 /// "baseline_too_short", "noisy_baseline", "segment_missing", "pulloff_not_significant",
-/// "contact_uncertain".
+/// "contact_uncertain", "baseline_extrapolated".
 std::vector<std::string> flag_names(std::uint32_t flags);
 
 struct PulloffOptions {

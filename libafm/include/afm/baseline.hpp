@@ -8,6 +8,7 @@
 #include <optional>
 #include <span>
 #include <string>
+#include <vector>
 
 namespace afm::baseline {
 
@@ -22,8 +23,9 @@ Region parse_region(const std::string& text);
 
 struct Options {
   Region region = Region::automatic;
-  /// automatic: use the part of the non-contact z range farthest from the surface, this
-  /// fraction of it (the rest, nearer the surface, may hold long-range forces).
+  /// automatic: when no candidate window within the extrapolation bound fits a line
+  /// (select()), the farthest `fraction` of the non-contact z range is used instead, as
+  /// before the bound (issue 15 item 7); the analysis flags it baseline_extrapolated.
   double fraction = 0.6;
   /// fixed (and the first pass of automatic): the farthest fraction of the segment's z range.
   double fixed_fraction = 0.3;
@@ -79,21 +81,35 @@ struct Selection {
   double f_test_p = 1.0;     ///< p-value of the tilt (F test) on the chosen window
 };
 
-/// Automatic baseline window and model. Candidate windows run from the far end z_far to
-/// z_far + f (z_near - z_far) for f = 0.9, 0.8, 0.7 and `min_fraction` (the nearest 10 %
-/// at least is left to long-range forces); on each, a
-/// tilted line is kept only when it lowers the residual sum of squares significantly
-/// (F test on 1 and n_eff - 2 degrees of freedom, p < alpha; n_eff the effective count of
-/// the correlated noise), then the model must pass a lack-of-fit test (8 block means of the
-/// residuals, chi-square with 8 - p degrees of freedom at false-alarm rate alpha, block
-/// counts replaced by their effective counts). The widest window that passes wins (least
-/// extrapolation to z_near); none passing: the min_fraction window, lack_of_fit set.
-/// `reference`: residuals of a first fit on the far end of the segment; the noise
-/// correlation of both tests comes from them (a misfit window must not make its own noise
-/// look correlated and so pass).
-Selection select(std::span<const double> z_m, std::span<const double> deflection, double z_far_m,
-                 double z_near_m, double min_fraction, bool allow_tilt, double clip_sigma,
-                 int clip_iterations, double alpha, std::span<const double> reference = {});
+/// A candidate baseline window [lo_m, hi_m] (piezo z, m).
+struct Window {
+  double lo_m = 0.0, hi_m = 0.0;
+};
+
+/// The automatic candidate windows between the segment's far end z_far and z_near (the
+/// contact or the snap-off), R = z_near - z_far, in the order select() tries them. The
+/// nearest 10 % of R is left to long-range forces, so every window ends at z_far + 0.9 R:
+/// first the whole far range (length 0.9 R), then windows that leave the far end out, of
+/// length 0.8, 0.7, 0.6 and 0.5 R. Each is used at most a fifth of its length past its
+/// near end (issue 15 item 7; docs/adhesion.md "Baseline window and model").
+std::vector<Window> candidate_windows(double z_far_m, double z_near_m);
+
+/// Automatic baseline model and window among `windows`, tried in order. On each, a tilted
+/// line is kept only when it lowers the residual sum of squares significantly (F test on 1
+/// and n_eff - 2 degrees of freedom, p < alpha; n_eff the effective count of the correlated
+/// noise), then the model must pass a lack-of-fit test (8 block means of the residuals,
+/// chi-square with 8 - p degrees of freedom at false-alarm rate alpha, block counts
+/// replaced by their effective counts). The first that passes wins; none: `fallback` when
+/// given (the model chosen the same way), else the candidate with the highest lack-of-fit
+/// p-value (the best-fitting line); lack_of_fit set. A window under 32 samples (the lack-of-fit test's 8 blocks of 4) is
+/// tried only when no earlier one was valid.
+/// The noise correlation of both tests comes from `reference` (residuals of a first fit on
+/// the far end), or when it is empty from the residuals of a tilted line over the last
+/// window.
+Selection select(std::span<const double> z_m, std::span<const double> deflection,
+                 std::span<const Window> windows, const std::optional<Window>& fallback, bool allow_tilt,
+                 double clip_sigma, int clip_iterations, double alpha,
+                 std::span<const double> reference = {});
 
 /// Robust least-squares line (or constant when !tilt) through the samples whose z lies in
 /// [z_lo, z_hi]: ordinary least squares, then `clip_iterations` refits without the

@@ -209,7 +209,8 @@ namespace {
 // Lack-of-fit: chi-square of 8 block means of the residuals (each block's mean against
 // sigma / sqrt(effective count)); its upper-tail p-value.
 double lack_of_fit_p(std::span<const double> z, std::span<const double> d, const LineFit& f,
-                     std::span<const double> reference, double ref_sigma) {
+                     std::span<const double> reference, const NoiseStats& ref) {
+  const double ref_sigma = ref.sigma;
   std::vector<double> res;
   for (std::size_t i = 0; i < z.size(); ++i)
     if (z[i] >= f.z_lo_m && z[i] <= f.z_hi_m) res.push_back(d[i] - f.at(z[i]));
@@ -230,6 +231,11 @@ double lack_of_fit_p(std::span<const double> z, std::span<const double> d, const
     if (m == 0) continue;
     const double mean = s / static_cast<double>(m);
     double e = block_effective_count(reference, m, ref_sigma);
+    // Too few reference blocks: the AR(1) count of the window's own correlation. (Open,
+    // issue 15 item 7: that correlation holds the window's misfit, which weakens the test;
+    // the reference's correlation instead fails the far windows of X60_3_x4_0140 and the
+    // CellHesion curve, whose retract baselines curve toward the surface, and moves their
+    // pull-offs 15 % off the SOURCES.md oracles: not changed until that is understood.)
     if (!(e > 0.0)) e = f.effective_count(static_cast<double>(m));
     chi2 += mean * mean * e / (f.sigma * f.sigma);
   }
@@ -250,20 +256,56 @@ double sse(std::span<const double> z, std::span<const double> d, const LineFit& 
 
 }  // namespace
 
-Selection select(std::span<const double> z, std::span<const double> d, double z_far, double z_near,
-                 double min_fraction, bool allow_tilt, double clip_sigma, int clip_iterations,
-                 double alpha, std::span<const double> reference) {
-  Selection best;
+std::vector<Window> candidate_windows(double z_far, double z_near) {
+  std::vector<Window> out;
+  const double range = z_near - z_far;
+  if (!(range > 0.0)) return out;
+  // Near end 0.9 R: d = 0.1 R past it, d <= L / 5 for every length L >= 0.5 R (a fifth,
+  // not a quarter: a contact or snap-off that moves by a few samples after the refit must
+  // not break the bound).
+  constexpr double kNear = 0.9;
+  out.push_back({z_far, z_far + kNear * range});
+  for (double length : {0.8, 0.7, 0.6, 0.5})
+    out.push_back({z_far + (kNear - length) * range, z_far + kNear * range});
+  return out;
+}
+
+namespace {
+
+// Residuals of a tilted line over w, in segment order (empty when the fit fails).
+std::vector<double> window_residuals(std::span<const double> z, std::span<const double> d, const Window& w,
+                                     double clip_sigma, int clip_iterations) {
+  std::vector<double> out;
+  const LineFit f = fit(z, d, w.lo_m, w.hi_m, true, clip_sigma, clip_iterations);
+  if (!f.valid) return out;
+  for (std::size_t i = 0; i < z.size(); ++i)
+    if (z[i] >= f.z_lo_m && z[i] <= f.z_hi_m) out.push_back(d[i] - f.at(z[i]));
+  return out;
+}
+
+// The lack-of-fit test needs 8 blocks of at least 4 samples.
+constexpr std::size_t kMinWindowPoints = 32;
+
+}  // namespace
+
+Selection select(std::span<const double> z, std::span<const double> d, std::span<const Window> windows,
+                 const std::optional<Window>& fallback, bool allow_tilt, double clip_sigma, int clip_iterations,
+                 double alpha, std::span<const double> given) {
+  std::vector<double> local;
+  if (given.size() < 3 && !windows.empty())
+    local = window_residuals(z, d, windows.back(), clip_sigma, clip_iterations);
+  const std::span<const double> reference = given.size() >= 3 ? given : std::span<const double>(local);
   const NoiseStats ref = noise_stats(reference);
-  for (double f : {0.9, 0.8, 0.7, min_fraction}) {
-    if (f < min_fraction) continue;
-    const double hi = z_far + f * (z_near - z_far);
-    LineFit flat = fit(z, d, z_far, hi, false, clip_sigma, clip_iterations);
-    if (!flat.valid) continue;
-    LineFit chosen = flat;
-    double p = 1.0;
+  // The model on window w (flat, or tilted by the F test) and whether it passes the
+  // lack-of-fit test.
+  auto model = [&](const Window& w, bool& passes, double& p_fit) {
+    Selection out;
+    passes = false;
+    LineFit flat = fit(z, d, w.lo_m, w.hi_m, false, clip_sigma, clip_iterations);
+    if (!flat.valid) return out;
+    out.fit = flat;
     if (allow_tilt) {
-      LineFit tilted = fit(z, d, z_far, hi, true, clip_sigma, clip_iterations);
+      LineFit tilted = fit(z, d, w.lo_m, w.hi_m, true, clip_sigma, clip_iterations);
       if (tilted.valid) {
         // F test of the nested models on the same sample set (the flat fit's clipping
         // limit), with the effective count for the correlated noise.
@@ -274,17 +316,37 @@ Selection select(std::span<const double> z, std::span<const double> d, double z_
         if (n_eff > 3.0 && s_tilt > 0.0) {
           const double F = (s_flat - s_tilt) / (s_tilt / static_cast<double>(tilted.kept)) *
                            (n_eff - 2.0) / static_cast<double>(tilted.kept);
-          p = F > 0.0 ? gsl_cdf_fdist_Q(F, 1.0, n_eff - 2.0) : 1.0;
+          out.f_test_p = F > 0.0 ? gsl_cdf_fdist_Q(F, 1.0, n_eff - 2.0) : 1.0;
         }
-        if (p < alpha) chosen = tilted;
+        if (out.f_test_p < alpha) out.fit = tilted;
       }
     }
-    const bool passes = lack_of_fit_p(z, d, chosen, reference, ref.sigma) >= alpha;
-    best.fit = chosen;  // the last (narrowest) window stands when none passes
-    best.f_test_p = p;
-    best.lack_of_fit = !passes;
-    if (passes) return best;
+    p_fit = lack_of_fit_p(z, d, out.fit, reference, ref);
+    passes = p_fit >= alpha;
+    return out;
+  };
+  bool have = false;
+  Selection best;
+  double best_p = -1.0;
+  for (const Window& w : windows) {
+    bool passes = false;
+    double p_fit = 0.0;
+    Selection s = model(w, passes, p_fit);
+    if (!s.fit.valid) continue;
+    if (have && s.fit.points < kMinWindowPoints) continue;
+    have = true;
+    if (passes) return s;
+    if (p_fit > best_p) {
+      best = s;
+      best_p = p_fit;
+    }
   }
+  if (fallback) {
+    bool passes = false;
+    double p_fit = 0.0;
+    best = model(*fallback, passes, p_fit);
+  }
+  best.lack_of_fit = true;
   return best;
 }
 

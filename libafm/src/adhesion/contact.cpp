@@ -56,15 +56,19 @@ struct Prefix {
   std::vector<S> v;
   S total;
   std::size_t lo = 0, hi = 0, n = 0;
+  std::size_t extra = 0;  ///< one more stored prefix (the baseline's start; 0: none)
+  S extra_s;
   void build(std::span<const double> zs, std::span<const double> ds, bool reversed, double zc,
-             double scale, std::size_t store_lo, std::size_t store_hi) {
+             double scale, std::size_t store_lo, std::size_t store_hi, std::size_t store_extra) {
     n = zs.size();
+    extra = store_extra;
     lo = store_lo;
     hi = std::min(store_hi, n);
     v.resize(hi - lo + 1);
     S acc;
     for (std::size_t j = 0; j < n; ++j) {
       if (j >= lo && j <= hi) v[j - lo] = acc;
+      if (j == extra) extra_s = acc;
       const std::size_t i = reversed ? n - 1 - j : j;
       const double x = (zs[i] - zc) * scale, y = ds[i] * scale;
       acc.z += x;
@@ -79,6 +83,7 @@ struct Prefix {
   S at(std::size_t j) const {
     if (j == 0) return {};
     if (j == n) return total;
+    if (j == extra) return extra_s;
     return v[j - lo];
   }
   // Sum over [a, b).
@@ -202,14 +207,18 @@ namespace detail {
 
 ContactPoint find_contact_point_near(std::span<const double> zs, std::span<const double> ds,
                                      double noise_rms, const ContactOptions& o,
-                                     const ContactPoint* near, double correlation) {
+                                     const ContactPoint* near, double correlation,
+                                     std::span<const double> noise, double baseline_from_z) {
   ContactPoint cp;
   const double rho = std::clamp(correlation, 0.0, 0.99);
   auto eff_ar1 = [&](double count) { return std::max(1.0, count * (1.0 - rho) / (1.0 + rho)); };
-  // Effective count of a k-sample mean: from the spread of k-sample block means over the
-  // far 30 % of the approach (the baseline) when it holds 8 blocks or more, else AR(1).
-  std::vector<double> far_part;
-  {
+  // Effective count of a k-sample mean: from the spread of k-sample block means of the
+  // baseline residuals (`noise`, else the far 30 % of the approach) when they hold 8 blocks
+  // or more, else AR(1). They must be the residuals inside the baseline's own window:
+  // outside it a curved far end's misfit would pass for correlated noise and make every
+  // mean count as about one sample (LRCol0: the rise after the rov split then failed).
+  std::vector<double> far_part(noise.begin(), noise.end());
+  if (far_part.empty()) {
     const std::size_t n0 = std::min(zs.size(), ds.size()) * 3 / 10;
     const bool rev = zs.front() > zs.back();
     far_part.reserve(n0);
@@ -246,16 +255,21 @@ ContactPoint find_contact_point_near(std::span<const double> zs, std::span<const
       5, static_cast<std::size_t>(o.rov_window_fraction * static_cast<double>(n)));
   const std::size_t pad = o.method == ContactMethod::ratio_of_variances ? w + 1 : 0;
   Prefix& P = tl_prefix;
-  P.build(zs.first(n), ds.first(n), reversed, zc, kScale, lo > pad ? lo - pad : 0, hi + pad + 1);
+  // The piecewise model's constant is the baseline: it starts where the baseline window
+  // does (a window that leaves a curved far end out says nothing of that end).
+  std::size_t j_base = 0;
+  if (std::isfinite(baseline_from_z))
+    while (j_base + 1 < n && zs[at(j_base)] < baseline_from_z) ++j_base;  // z grows toward the surface
+  P.build(zs.first(n), ds.first(n), reversed, zc, kScale, lo > pad ? lo - pad : 0, hi + pad + 1, j_base);
   if (o.method == ContactMethod::piecewise) {
     // Piecewise model: constant on [0, j), free line on [j, n); least total SSE. The cost
     // changes by one residual per step, so a scan every 4th split and then every split
     // within 8 of the best finds the same minimum at a third of the cost.
-    const std::size_t jlo = std::max(m, lo), jhi = std::min(hi, n - m + 1);
+    const std::size_t jlo = std::max({m, lo, j_base + m}), jhi = std::min(hi, n - m + 1);
     if (jlo >= jhi) return cp;
     auto cost = [&](std::size_t j) {
       double p, q;
-      return P.sse_const(0, j) + P.line(j, n, p, q);
+      return P.sse_const(j_base, j) + P.line(j, n, p, q);
     };
     double best = std::numeric_limits<double>::infinity();
     const std::size_t stride = (jhi - jlo) > 64 ? 4 : 1;

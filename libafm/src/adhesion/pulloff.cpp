@@ -2,6 +2,8 @@
 #include <algorithm>
 #include <cmath>
 #include <limits>
+#include <string>
+#include <string_view>
 #include <vector>
 
 #include <fmt/format.h>
@@ -23,6 +25,7 @@ std::vector<std::string> flag_names(std::uint32_t flags) {
   if (flags & kSegmentMissing) out.emplace_back("segment_missing");
   if (flags & kPulloffNotSignificant) out.emplace_back("pulloff_not_significant");
   if (flags & kContactUncertain) out.emplace_back("contact_uncertain");
+  if (flags & kBaselineExtrapolated) out.emplace_back("baseline_extrapolated");
   return out;
 }
 
@@ -56,6 +59,59 @@ Range z_range(std::span<const double> z) {
 Range fixed_window(const baseline::Options& o, Range zr) {
   if (o.z_from_m) return {*o.z_from_m, *o.z_to_m};
   return {zr.lo, zr.lo + o.fixed_fraction * (zr.hi - zr.lo)};
+}
+
+// The far-end first window must hold no jump (issue 15 item 7). In ascending z (toward the
+// surface) both a jump to contact on the approach and the snap-off on the retract are a
+// downward step that stays down. Returns the z of the last sample before the largest
+// downward step of `w` when that step is significant: the single-sample drop below
+// -s_e max_of_n_threshold(alpha, m - 1), s_e the robust sigma (1.4826 MAD) of the m - 1
+// first differences in the window (a jump is one difference and does not inflate it), and
+// the median of the 5 samples after the step below the median of the 5 before by s_e
+// max_of_n_threshold too (a single spike returns, a jump does not).
+std::optional<double> jump_in_window(std::span<const double> z, std::span<const double> d, Range w,
+                                     double alpha) {
+  constexpr std::size_t q = 5;
+  std::vector<double> zs, ds;  // window samples in ascending z
+  const bool inc = z.front() <= z.back();
+  for (std::size_t k = 0; k < z.size(); ++k) {
+    const std::size_t i = inc ? k : z.size() - 1 - k;
+    if (z[i] >= w.lo && z[i] <= w.hi) {
+      zs.push_back(z[i]);
+      ds.push_back(d[i]);
+    }
+  }
+  const std::size_t m = ds.size();
+  if (m < 4 * q) return std::nullopt;
+  std::vector<double> e(m - 1);
+  for (std::size_t k = 0; k + 1 < m; ++k) e[k] = ds[k + 1] - ds[k];
+  const double s_e = baseline::noise_stats(e).sigma;
+  if (!(s_e > 0.0)) return std::nullopt;
+  const double t = s_e * max_of_n_threshold(alpha, static_cast<double>(m - 1));
+  auto median = [&](std::size_t a, std::size_t b) {  // of ds[a, b)
+    std::vector<double> v(ds.begin() + static_cast<std::ptrdiff_t>(a), ds.begin() + static_cast<std::ptrdiff_t>(b));
+    std::nth_element(v.begin(), v.begin() + static_cast<std::ptrdiff_t>(v.size() / 2), v.end());
+    return v[v.size() / 2];
+  };
+  std::optional<std::size_t> best;
+  for (std::size_t k = q - 1; k + q < m; ++k) {
+    if (!(e[k] < -t) || (best && e[k] >= e[*best])) continue;
+    if (median(k + 1, k + 1 + q) - median(k + 1 - q, k + 1) < -t) best = k;
+  }
+  if (!best) return std::nullopt;
+  return zs[*best];
+}
+
+// The first-pass window, cut to end a tenth of the way before a jump inside it (see
+// jump_in_window); `jump_z` gets the jump's z.
+Range first_window(std::span<const double> z, std::span<const double> d, const baseline::Options& o, Range zr,
+                   double alpha, std::optional<double>& jump_z) {
+  Range w = fixed_window(o, zr);
+  jump_z.reset();
+  if (o.region != baseline::Region::automatic) return w;
+  jump_z = jump_in_window(z, d, w, alpha);
+  if (jump_z) w.hi = w.lo + 0.9 * (*jump_z - w.lo);
+  return w;
 }
 
 baseline::LineFit fit_window(std::span<const double> z, std::span<const double> d, Range w,
@@ -182,25 +238,68 @@ double leave_contact_z(std::span<const double> z, std::span<const double> r, boo
 }
 
 
+// The residuals r (already about the line f) of the samples inside f's window, in segment order.
+std::vector<double> window_residuals(std::span<const double> z, std::span<const double> r,
+                                     const baseline::LineFit& f) {
+  std::vector<double> out;
+  for (std::size_t i = 0; i < z.size(); ++i)
+    if (z[i] >= f.z_lo_m && z[i] <= f.z_hi_m) out.push_back(r[i]);
+  return out;
+}
+
 // Automatic baseline of one segment between its far end and z_near (the contact or the
-// snap-off), window and model by baseline::select; the extrapolation distance is set.
+// snap-off), window and model by baseline::select over baseline::candidate_windows.
 baseline::LineFit auto_baseline(std::span<const double> z, std::span<const double> d, Range zr, double z_near,
                                 const baseline::LineFit& first, const std::vector<double>& first_res,
                                 const PulloffOptions& o, PulloffResult& res, const char* segment) {
   // The first fit's residuals in its own window (the far end), in segment order.
-  std::vector<double> reference;
-  for (std::size_t i = 0; i < z.size(); ++i)
-    if (z[i] >= first.z_lo_m && z[i] <= first.z_hi_m) reference.push_back(first_res[i]);
-  const auto sel = baseline::select(z, d, zr.lo, z_near, o.baseline.fraction, o.baseline.tilt,
-                                    o.baseline.clip_sigma, o.baseline.clip_iterations, o.false_alarm,
-                                    reference);
+  const std::vector<double> reference = window_residuals(z, first_res, first);
+  const std::vector<baseline::Window> windows = baseline::candidate_windows(zr.lo, z_near);
+  // None fitting. Approach: the best-fitting candidate (the deflection before the contact
+  // is baseline up to the 10 % margin). Retract: the far `fraction` of the range, as before
+  // the bound, flagged when used farther than the bound: after the snap-off the retract can
+  // hold tethers and necks for microns (CellHesion 2016: a plateau 0.1 V below the baseline
+  // from -26 to -21 um; X60: a step 260 nm past the snap-off), which a window next to the
+  // snap-off would take for baseline.
+  std::optional<baseline::Window> fallback;
+  if (std::string_view(segment) == "retract")
+    fallback = baseline::Window{zr.lo, zr.lo + o.baseline.fraction * (z_near - zr.lo)};
+  const auto sel = baseline::select(z, d, windows, fallback, o.baseline.tilt, o.baseline.clip_sigma,
+                                    o.baseline.clip_iterations, o.false_alarm, reference);
   baseline::LineFit f = sel.fit;
   f.extrapolation_m = std::max(0.0, z_near - f.z_hi_m);
+  // One note per segment: a later pass replaces an earlier one.
+  const std::string prefix = fmt::format("{} baseline: no window", segment);
+  std::erase_if(res.notes, [&](const std::string& n) { return n.rfind(prefix, 0) == 0; });
   if (sel.lack_of_fit && f.valid)
-    res.notes.push_back(fmt::format("{} baseline: no window passed the lack-of-fit test (p < {:g}); "
-                                    "the narrowest ({:.3g} um to {:.3g} um) is used",
-                                    segment, o.false_alarm, f.z_lo_m * 1e6, f.z_hi_m * 1e6));
+    res.notes.push_back(fmt::format("{} baseline: no window within the extrapolation bound passed the "
+                                    "lack-of-fit test (p < {:g}); {} ({:.4g} um to {:.4g} um) is used",
+                                    segment, o.false_alarm, fallback ? "the far window" : "the best-fitting one",
+                                    f.z_lo_m * 1e6, f.z_hi_m * 1e6));
   return f;
+}
+
+// The extrapolation bound (issue 15 item 7): a line fitted over a window of length L is
+// used at most d = L / 4 past the window's near end. A curvature c z^2 that the
+// lack-of-fit test just misses leaves a residual c L^2 / 6 at the window's end and
+// c ((L/2 + d)^2 - L^2/12) at d: 2.9 times the in-window size at d = L/4, while the line's
+// own standard error, sigma sqrt(1/n + 12 (L/2 + d)^2 / (n L^2)), has grown 1.4 times from
+// the window's end (the prediction variance of a
+// least-squares line, sigma^2 (1/n + (z - zbar)^2 / Szz); Draper & Smith, Applied Regression Analysis). Farther, the baseline at the point
+// of use is no longer constrained by its data. The automatic windows meet the bound by
+// construction (candidate_windows); a contact or snap-off that moved after the refit, or
+// a fixed window, can break it: flagged (automatic) or noted (fixed, as asked).
+void check_extrapolation(const baseline::LineFit& f, const PulloffOptions& o, PulloffResult& res,
+                         const char* segment) {
+  if (!f.valid) return;
+  const double bound = 0.25 * (f.z_hi_m - f.z_lo_m);
+  if (!(f.extrapolation_m > bound)) return;
+  const bool automatic = o.baseline.region == baseline::Region::automatic;
+  if (automatic) res.flags |= kBaselineExtrapolated;
+  res.notes.push_back(fmt::format("{} baseline used {:.4g} um past its window ({:.4g} um to {:.4g} um), "
+                                  "more than a quarter of its length{}",
+                                  segment, f.extrapolation_m * 1e6, f.z_lo_m * 1e6, f.z_hi_m * 1e6,
+                                  automatic ? "" : " (fixed window, as asked)"));
 }
 
 // Snap-in: the deepest sample of a jump to contact adjacent to the contact point, i.e. the
@@ -248,22 +347,34 @@ void analyze_approach(std::span<const double> az, std::span<const double> ad, st
   ContactOptions co = o.contact;
   co.false_alarm = o.false_alarm;
   const Range zr = z_range(az);
-  res.approach_baseline = fit_window(az, ad, fixed_window(o.baseline, zr), o.baseline, !automatic);
+  std::optional<double> jump_z;
+  const Range w0 = first_window(az, ad, o.baseline, zr, o.false_alarm, jump_z);
+  res.approach_baseline = fit_window(az, ad, w0, o.baseline, !automatic);
   if (res.approach_baseline.valid) {
     residual(az, ad, res.approach_baseline, a);
     res.contact = find_contact_point(az, a, res.approach_baseline.sigma, co, res.approach_baseline.correlation);
-    if (automatic && res.contact.found) {
-      const double z_surface = std::min(az[res.contact.split], res.contact.z_m);
-      auto refit = auto_baseline(az, ad, zr, z_surface, res.approach_baseline, a, o, res, "approach");
-      if (refit.valid) {
-        res.approach_baseline = refit;
-        residual(az, ad, res.approach_baseline, a);
-        const ContactPoint first = res.contact;
-        res.contact = detail::find_contact_point_near(az, a, res.approach_baseline.sigma, co, &first,
-                                                      res.approach_baseline.correlation);
-      } else {
+    // The refit's windows end before the surface point (and a jump to contact); when the
+    // refit moves the contact by more than a twentieth of the range, once more.
+    const baseline::LineFit first_fit = res.approach_baseline;
+    const std::vector<double> first_res = a;
+    for (int pass = 0; pass < 2 && automatic && res.contact.found; ++pass) {
+      double z_surface = std::min(az[res.contact.split], res.contact.z_m);
+      if (jump_z) z_surface = std::min(z_surface, *jump_z);
+      auto refit = auto_baseline(az, ad, zr, z_surface, first_fit, first_res, o, res, "approach");
+      if (!refit.valid) {
         res.approach_baseline.points = refit.points;  // report how short it was
+        break;
       }
+      res.approach_baseline = refit;
+      residual(az, ad, res.approach_baseline, a);
+      const ContactPoint previous = res.contact;
+      const std::vector<double> noise = window_residuals(az, a, res.approach_baseline);
+      res.contact = detail::find_contact_point_near(az, a, res.approach_baseline.sigma, co, &previous,
+                                                    res.approach_baseline.correlation, noise,
+                                                    res.approach_baseline.z_lo_m);
+      if (!res.contact.found ||
+          std::abs(std::min(az[res.contact.split], res.contact.z_m) - z_surface) <= 0.05 * (z_surface - zr.lo))
+        break;
     }
   }
   if (res.approach_baseline.points < o.baseline.min_points) res.flags |= kBaselineTooShort;
@@ -271,7 +382,11 @@ void analyze_approach(std::span<const double> az, std::span<const double> ad, st
     res.flags |= kNoContact;
     return;
   }
-  res.approach_baseline.extrapolation_m = std::max(0.0, res.contact.z_m - res.approach_baseline.z_hi_m);
+  // Where the approach baseline is used: the contact, or the bottom of a jump to contact
+  // (the snap-in depth is read there; past it the contact line, not the baseline, is data).
+  res.approach_baseline.extrapolation_m =
+      std::max(0.0, std::min(az[res.contact.split], res.contact.z_m) - res.approach_baseline.z_hi_m);
+  check_extrapolation(res.approach_baseline, o, res, "approach");
   if (!res.contact.note.empty()) res.notes.push_back(res.contact.note);
   res.contact_slope = res.contact.slope;
   if (res.contact.uncertain) {
@@ -314,7 +429,9 @@ void analyze_retract(std::span<const double> rz, std::span<const double> rd, std
   const bool automatic = o.baseline.region == baseline::Region::automatic;
   const Range zr = z_range(rz);
   const bool contact_first = rz.front() >= rz.back();  // retract starts at the surface
-  res.retract_baseline = fit_window(rz, rd, fixed_window(o.baseline, zr), o.baseline, !automatic);
+  std::optional<double> jump_z;  // a snap-off inside the far-end window: the window ends before it
+  const Range w0 = first_window(rz, rd, o.baseline, zr, o.false_alarm, jump_z);
+  res.retract_baseline = fit_window(rz, rd, w0, o.baseline, !automatic);
   if (!res.retract_baseline.valid) {
     if (res.retract_baseline.points < o.baseline.min_points) res.flags |= kBaselineTooShort;
     return;
@@ -323,7 +440,9 @@ void analyze_retract(std::span<const double> rz, std::span<const double> rd, std
   RetractDip dip = find_dip(r, contact_first, o.dip_window, res.retract_baseline, o.false_alarm);
   double z_surface = dip.dip ? rz[dip.imin] : leave_contact_z(rz, r, contact_first);
   if (automatic) {
-    auto refit = auto_baseline(rz, rd, zr, z_surface, res.retract_baseline, r, o, res, "retract");
+    // The windows end before a jump found in the far-end window as well.
+    const double z_near = jump_z ? std::min(z_surface, *jump_z) : z_surface;
+    auto refit = auto_baseline(rz, rd, zr, z_near, res.retract_baseline, r, o, res, "retract");
     if (refit.valid) {
       res.retract_baseline = refit;
       residual(rz, rd, res.retract_baseline, r);
@@ -334,6 +453,7 @@ void analyze_retract(std::span<const double> rz, std::span<const double> rd, std
     }
   }
   res.retract_baseline.extrapolation_m = std::max(0.0, z_surface - res.retract_baseline.z_hi_m);
+  check_extrapolation(res.retract_baseline, o, res, "retract");
   if (res.retract_baseline.points < o.baseline.min_points) res.flags |= kBaselineTooShort;
   const double sigma = res.retract_baseline.noise_rms;
   if (!dip.dip) {
