@@ -254,16 +254,25 @@ baseline::LineFit auto_baseline(std::span<const double> z, std::span<const doubl
                                 const PulloffOptions& o, PulloffResult& res, const char* segment) {
   // The first fit's residuals in its own window (the far end), in segment order.
   const std::vector<double> reference = window_residuals(z, first_res, first);
-  const std::vector<baseline::Window> windows = baseline::candidate_windows(zr.lo, z_near);
-  // None fitting. Approach: the best-fitting candidate (the deflection before the contact
-  // is baseline up to the 10 % margin). Retract: the far `fraction` of the range, as before
-  // the bound, flagged when used farther than the bound: after the snap-off the retract can
-  // hold tethers and necks for microns (CellHesion 2016: a plateau 0.1 V below the baseline
-  // from -26 to -21 um; X60: a step 260 nm past the snap-off), which a window next to the
-  // snap-off would take for baseline.
+  // Approach: the bounded candidates, none fitting: the best-fitting of them (the
+  // deflection before the contact is baseline up to the 10 % margin).
+  // Retract: the far windows as before the bound (0.9, 0.8, 0.7, then `fraction` of the
+  // range from the far end; none fitting: the last), the distance reported and noted past
+  // a quarter of the window. Bounded windows next to the snap-off were tried and not kept
+  // (issue 15 item 7 stays open for the retract): after the snap-off a retract can hold
+  // tethers and necks for microns (CellHesion 2016: a plateau 0.1 V below the baseline from
+  // -26 to -21 um; X60: a step 260 nm past the snap-off), which such a window takes for
+  // baseline: the JPK-2h pull-off fell from 1.059 to 0.776 nN, 4 of the 2021 map's
+  // pull-offs and the afmformats tab curve's were lost.
+  std::vector<baseline::Window> windows;
   std::optional<baseline::Window> fallback;
-  if (std::string_view(segment) == "retract")
+  if (std::string_view(segment) == "approach") {
+    windows = baseline::candidate_windows(zr.lo, z_near);
+  } else {
+    for (double f : {0.9, 0.8, 0.7})
+      if (f > o.baseline.fraction) windows.push_back({zr.lo, zr.lo + f * (z_near - zr.lo)});
     fallback = baseline::Window{zr.lo, zr.lo + o.baseline.fraction * (z_near - zr.lo)};
+  }
   const auto sel = baseline::select(z, d, windows, fallback, o.baseline.tilt, o.baseline.clip_sigma,
                                     o.baseline.clip_iterations, o.false_alarm, reference);
   baseline::LineFit f = sel.fit;
@@ -290,12 +299,12 @@ baseline::LineFit auto_baseline(std::span<const double> z, std::span<const doubl
 // construction (candidate_windows); a contact or snap-off that moved after the refit, or
 // a fixed window, can break it: flagged (automatic) or noted (fixed, as asked).
 void check_extrapolation(const baseline::LineFit& f, const PulloffOptions& o, PulloffResult& res,
-                         const char* segment) {
+                         const char* segment, bool flag) {
   if (!f.valid) return;
   const double bound = 0.25 * (f.z_hi_m - f.z_lo_m);
   if (!(f.extrapolation_m > bound)) return;
   const bool automatic = o.baseline.region == baseline::Region::automatic;
-  if (automatic) res.flags |= kBaselineExtrapolated;
+  if (automatic && flag) res.flags |= kBaselineExtrapolated;
   res.notes.push_back(fmt::format("{} baseline used {:.4g} um past its window ({:.4g} um to {:.4g} um), "
                                   "more than a quarter of its length{}",
                                   segment, f.extrapolation_m * 1e6, f.z_lo_m * 1e6, f.z_hi_m * 1e6,
@@ -386,7 +395,7 @@ void analyze_approach(std::span<const double> az, std::span<const double> ad, st
   // (the snap-in depth is read there; past it the contact line, not the baseline, is data).
   res.approach_baseline.extrapolation_m =
       std::max(0.0, std::min(az[res.contact.split], res.contact.z_m) - res.approach_baseline.z_hi_m);
-  check_extrapolation(res.approach_baseline, o, res, "approach");
+  check_extrapolation(res.approach_baseline, o, res, "approach", true);
   if (!res.contact.note.empty()) res.notes.push_back(res.contact.note);
   res.contact_slope = res.contact.slope;
   if (res.contact.uncertain) {
@@ -429,9 +438,11 @@ void analyze_retract(std::span<const double> rz, std::span<const double> rd, std
   const bool automatic = o.baseline.region == baseline::Region::automatic;
   const Range zr = z_range(rz);
   const bool contact_first = rz.front() >= rz.back();  // retract starts at the surface
-  std::optional<double> jump_z;  // a snap-off inside the far-end window: the window ends before it
-  const Range w0 = first_window(rz, rd, o.baseline, zr, o.false_alarm, jump_z);
-  res.retract_baseline = fit_window(rz, rd, w0, o.baseline, !automatic);
+  // (No jump guard on the retract's far window: real retracts hold steps there, start
+  // transients and tether ruptures, and cutting the window before them left a few samples
+  // (X60_3_x4_0146: baseline_too_short; the Chiaro curve: 0.03 um). The snap-off itself
+  // bounds the refit windows below.)
+  res.retract_baseline = fit_window(rz, rd, fixed_window(o.baseline, zr), o.baseline, !automatic);
   if (!res.retract_baseline.valid) {
     if (res.retract_baseline.points < o.baseline.min_points) res.flags |= kBaselineTooShort;
     return;
@@ -440,9 +451,7 @@ void analyze_retract(std::span<const double> rz, std::span<const double> rd, std
   RetractDip dip = find_dip(r, contact_first, o.dip_window, res.retract_baseline, o.false_alarm);
   double z_surface = dip.dip ? rz[dip.imin] : leave_contact_z(rz, r, contact_first);
   if (automatic) {
-    // The windows end before a jump found in the far-end window as well.
-    const double z_near = jump_z ? std::min(z_surface, *jump_z) : z_surface;
-    auto refit = auto_baseline(rz, rd, zr, z_near, res.retract_baseline, r, o, res, "retract");
+    auto refit = auto_baseline(rz, rd, zr, z_surface, res.retract_baseline, r, o, res, "retract");
     if (refit.valid) {
       res.retract_baseline = refit;
       residual(rz, rd, res.retract_baseline, r);
@@ -453,7 +462,10 @@ void analyze_retract(std::span<const double> rz, std::span<const double> rd, std
     }
   }
   res.retract_baseline.extrapolation_m = std::max(0.0, z_surface - res.retract_baseline.z_hi_m);
-  check_extrapolation(res.retract_baseline, o, res, "retract");
+  // The retract's far fallback (auto_baseline) is noted, not flagged: it is the window
+  // used before the bound, on most real retracts (open: a test that finds where the
+  // adhesive region after the snap-off ends would let a bounded window be used there).
+  check_extrapolation(res.retract_baseline, o, res, "retract", false);
   if (res.retract_baseline.points < o.baseline.min_points) res.flags |= kBaselineTooShort;
   const double sigma = res.retract_baseline.noise_rms;
   if (!dip.dip) {
