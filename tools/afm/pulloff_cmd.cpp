@@ -642,8 +642,8 @@ void setup_pulloff(CLI::App& app) {
                   "30 % of each segment's z range)")
       ->capture_default_str();
   sub->add_option("--baseline-fraction", opts->baseline_fraction,
-                  "auto baseline: when no window within the extrapolation bound fits a line, the "
-                  "farthest fraction of the non-contact z range is used (flagged baseline_extrapolated)")
+                  "auto baseline, retract: the shortest far window, as a fraction of the non-contact z "
+                  "range from the far end (docs/adhesion.md)")
       ->capture_default_str();
   sub->add_option("--threads", opts->threads, "Worker threads (default: all cores)");
   sub->add_flag("--quiet,-q", opts->quiet, "No progress bar");

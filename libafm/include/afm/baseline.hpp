@@ -23,9 +23,10 @@ Region parse_region(const std::string& text);
 
 struct Options {
   Region region = Region::automatic;
-  /// automatic: when no candidate window within the extrapolation bound fits a line
-  /// (select()), the farthest `fraction` of the non-contact z range is used instead, as
-  /// before the bound (issue 15 item 7); the analysis flags it baseline_extrapolated.
+  /// automatic, retract: the shortest of its far windows (0.9, 0.8, 0.7 and this fraction
+  /// of the non-contact z range from the far end), used when none fits a line; the
+  /// analysis notes a distance beyond a quarter of the window (issue 15 item 7, open for
+  /// the retract). The approach uses candidate_windows().
   double fraction = 0.6;
   /// fixed (and the first pass of automatic): the farthest fraction of the segment's z range.
   double fixed_fraction = 0.3;

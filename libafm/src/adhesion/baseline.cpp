@@ -235,7 +235,8 @@ double lack_of_fit_p(std::span<const double> z, std::span<const double> d, const
     // issue 15 item 7: that correlation holds the window's misfit, which weakens the test;
     // the reference's correlation instead fails the far windows of X60_3_x4_0140 and the
     // CellHesion curve, whose retract baselines curve toward the surface, and moves their
-    // pull-offs 15 % off the SOURCES.md oracles: not changed until that is understood.)
+    // pull-offs off the SOURCES.md oracles (X60 0140: 1.45 -> 1.30 nN, oracle 1.52; measured,
+    // not kept until that is understood.)
     if (!(e > 0.0)) e = f.effective_count(static_cast<double>(m));
     chi2 += mean * mean * e / (f.sigma * f.sigma);
   }

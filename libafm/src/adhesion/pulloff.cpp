@@ -296,8 +296,8 @@ baseline::LineFit auto_baseline(std::span<const double> z, std::span<const doubl
 // the window's end (the prediction variance of a
 // least-squares line, sigma^2 (1/n + (z - zbar)^2 / Szz); Draper & Smith, Applied Regression Analysis). Farther, the baseline at the point
 // of use is no longer constrained by its data. The automatic windows meet the bound by
-// construction (candidate_windows); a contact or snap-off that moved after the refit, or
-// a fixed window, can break it: flagged (automatic) or noted (fixed, as asked).
+// construction (candidate_windows); a contact that moved after the refits can break it:
+// flagged. The retract's far windows and fixed windows beyond it are noted.
 void check_extrapolation(const baseline::LineFit& f, const PulloffOptions& o, PulloffResult& res,
                          const char* segment, bool flag) {
   if (!f.valid) return;
