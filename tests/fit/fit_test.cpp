@@ -19,11 +19,15 @@ namespace {
 using fitgen::Law;
 using fitgen::Spec;
 
+bool adhesive(Law l) { return l == Law::dmt || l == Law::jkr || l == Law::md; }
+
+// md: lambda held at the generator's (the tied mode has its own test).
 afm::fit::Options options_for(const Spec& s, afm::fit::Model m) {
   afm::fit::Options o;
   o.model = m;
   o.radius_m = s.R;
   o.half_angle_rad = s.alpha;
+  if (m == afm::fit::Model::md) o.maugis_lambda = s.lambda;
   return o;
 }
 
@@ -34,13 +38,19 @@ afm::fit::Model model_of(Law l) {
     case Law::pyramid: return afm::fit::Model::pyramid;
     case Law::dmt: return afm::fit::Model::dmt;
     case Law::jkr: return afm::fit::Model::jkr;
+    case Law::md: return afm::fit::Model::md;
     default: return afm::fit::Model::hertz;
   }
 }
 
-// A cell-like sample for the indentation laws, a stiffer adhesive one for DMT/JKR.
+// A cell-like sample for the indentation laws, a stiffer adhesive one for DMT/JKR/MD (MD in
+// the transition, lambda = 0.5, pull-off coefficient 1.718).
 Spec spec_for(Law l) {
-  if (l == Law::dmt || l == Law::jkr) return fitgen::adhesive_spec(l);
+  if (adhesive(l)) {
+    Spec s = fitgen::adhesive_spec(l);
+    s.lambda = 0.5;
+    return s;
+  }
   Spec s;
   s.law = l;
   return s;
@@ -51,7 +61,7 @@ Spec spec_for(Law l) {
 // noiseless branch, computed once per test.
 afm::fit::BranchData branch_of(const Spec& s, const fitgen::Branch& clean, std::uint64_t seed) {
   std::mt19937_64 rng(seed);
-  const bool adh = s.law == Law::dmt || s.law == Law::jkr;
+  const bool adh = adhesive(s.law);
   fitgen::Branch b = clean;
   fitgen::add_noise(b, s.noise, rng);
   afm::fit::BranchData d;
@@ -73,7 +83,7 @@ afm::fit::BranchData branch_of(const Spec& s, const fitgen::Branch& clean, std::
 }
 
 fitgen::Branch clean_branch(const Spec& s) {
-  return s.law == Law::dmt || s.law == Law::jkr ? fitgen::retract(s) : fitgen::approach(s);
+  return adhesive(s.law) ? fitgen::retract(s) : fitgen::approach(s);
 }
 
 afm::fit::BranchData branch_of(const Spec& s, std::uint64_t seed) { return branch_of(s, clean_branch(s), seed); }
@@ -82,7 +92,7 @@ class LowNoise : public ::testing::TestWithParam<Law> {};
 
 TEST_P(LowNoise, EndToEndRecoversModulusAndWork) {
   Spec s = spec_for(GetParam());
-  s.noise = s.law == Law::dmt || s.law == Law::jkr ? 0.02e-9 : 0.2e-9;
+  s.noise = adhesive(s.law) ? 0.02e-9 : 0.2e-9;
   const afm::ForceCurve c = fitgen::curve(s, 7);
   const afm::fit::Result r = afm::fit::fit_curve(c, options_for(s, model_of(s.law)));
   EXPECT_TRUE(r.converged);
@@ -100,14 +110,14 @@ TEST_P(LowNoise, EndToEndRecoversModulusAndWork) {
 }
 
 INSTANTIATE_TEST_SUITE_P(Laws, LowNoise,
-                         ::testing::Values(Law::hertz, Law::sphere, Law::cone, Law::pyramid, Law::dmt, Law::jkr));
+                         ::testing::Values(Law::hertz, Law::sphere, Law::cone, Law::pyramid, Law::dmt, Law::jkr, Law::md));
 
 class Coverage : public ::testing::TestWithParam<Law> {};
 
 TEST_P(Coverage, NinetyFivePercentIntervalsCoverTheTruth) {
   Spec s = spec_for(GetParam());
   s.n = 400;
-  const bool adh = s.law == Law::dmt || s.law == Law::jkr;
+  const bool adh = adhesive(s.law);
   s.noise = adh ? 0.3e-9 : 3e-9;
   int covered_E = 0, covered_W = 0;
   const int draws = 200;
@@ -128,7 +138,7 @@ TEST_P(Coverage, NinetyFivePercentIntervalsCoverTheTruth) {
 }
 
 INSTANTIATE_TEST_SUITE_P(Laws, Coverage,
-                         ::testing::Values(Law::hertz, Law::sphere, Law::cone, Law::pyramid, Law::dmt, Law::jkr));
+                         ::testing::Values(Law::hertz, Law::sphere, Law::cone, Law::pyramid, Law::dmt, Law::jkr, Law::md));
 
 // Thesis Table 3.3 (E, nu of the sample and of Si3N4), Table 3.2 (pull-off force) and
 // Table 3.4 (k, R): a DMT curve made by the generator with those inputs fits back to them.
@@ -267,6 +277,114 @@ TEST(JkrTwoPoint, GeneratorCurveGivesModulusAndWork) {
   b.spring_constant_N_per_m = h.k;
   b.branch = afm::fit::Branch::retract;
   EXPECT_THROW(afm::fit::fit_branch(b, options_for(h, afm::fit::Model::jkr_two_point)), afm::InvalidArgument);
+}
+
+}  // namespace
+
+namespace {
+
+// Maugis-Dugdale towards the ends of its range, on the generator's own MD retract
+// (long-double bisection of the MD equations, not libafm's kernel). The MD fit returns its
+// inputs (E* 1 %, W 3 %) at every lambda; the DMT (JKR) fit of the same curve must agree
+// with it to the same 1 % / 3 % once lambda is near enough to the limit. MD reaches DMT only
+// slowly: at lambda = 0.05 the DMT fit's E* is about 4 % low on this curve (the cohesive zone
+// outside a still carries part of the adhesion), so the DMT agreement is required at
+// lambda = 0.002 and the approach to it checked (the gap shrinks as lambda falls).
+struct MdLimit {
+  double lambda;
+  afm::fit::Model limit;
+  bool limit_agrees;  // the limit law's fit within 1 % (E*) and 3 % (W) of the MD fit
+};
+
+struct MdPair {
+  afm::fit::Result md, limit;
+};
+
+MdPair fit_md_and_limit(double lambda, afm::fit::Model limit) {
+  Spec s = fitgen::adhesive_spec(Law::md);
+  s.lambda = lambda;
+  s.noise = 0.02e-9;
+  const afm::fit::BranchData b = branch_of(s, 5);
+  MdPair p{afm::fit::fit_branch(b, options_for(s, afm::fit::Model::md)), afm::fit::fit_branch(b, options_for(s, limit))};
+  std::printf("MD lambda %.3g: E* %.5g W %.5g; %s: E* %+.2f %% W %+.2f %%\n", lambda, p.md.reduced_modulus_Pa.value,
+              p.md.work_of_adhesion_J_per_m2->value, std::string(afm::fit::to_string(limit)).c_str(),
+              100 * (p.limit.reduced_modulus_Pa.value / p.md.reduced_modulus_Pa.value - 1),
+              100 * (p.limit.work_of_adhesion_J_per_m2->value / p.md.work_of_adhesion_J_per_m2->value - 1));
+  return p;
+}
+
+class MdLimits : public ::testing::TestWithParam<MdLimit> {};
+
+TEST_P(MdLimits, MdFitRecoversInputsAndApproachesTheLimitLaw) {
+  const MdLimit c = GetParam();
+  const Spec s = fitgen::adhesive_spec(Law::md);
+  const MdPair p = fit_md_and_limit(c.lambda, c.limit);
+  ASSERT_TRUE(p.md.converged);
+  EXPECT_NEAR(p.md.reduced_modulus_Pa.value / s.Estar, 1.0, 0.01);
+  ASSERT_TRUE(p.md.work_of_adhesion_J_per_m2);
+  EXPECT_NEAR(p.md.work_of_adhesion_J_per_m2->value / s.W, 1.0, 0.03);
+  ASSERT_TRUE(p.md.maugis_lambda);
+  EXPECT_DOUBLE_EQ(*p.md.maugis_lambda, c.lambda);
+  if (c.limit_agrees) {
+    EXPECT_NEAR(p.limit.reduced_modulus_Pa.value / p.md.reduced_modulus_Pa.value, 1.0, 0.01);
+    EXPECT_NEAR(p.limit.work_of_adhesion_J_per_m2->value / p.md.work_of_adhesion_J_per_m2->value, 1.0, 0.03);
+  }
+}
+
+INSTANTIATE_TEST_SUITE_P(Ends, MdLimits,
+                         ::testing::Values(MdLimit{0.05, afm::fit::Model::dmt, false},
+                                           MdLimit{0.002, afm::fit::Model::dmt, true},
+                                           MdLimit{5.0, afm::fit::Model::jkr, true},
+                                           MdLimit{20.0, afm::fit::Model::jkr, true}));
+
+TEST(MdLimits, DmtGapShrinksAsLambdaFalls) {
+  double prev = 1.0;
+  for (double lambda : {0.05, 0.01, 0.002}) {
+    const MdPair p = fit_md_and_limit(lambda, afm::fit::Model::dmt);
+    const double gap = std::fabs(p.limit.reduced_modulus_Pa.value / p.md.reduced_modulus_Pa.value - 1);
+    EXPECT_LT(gap, prev) << "lambda " << lambda;
+    prev = gap;
+  }
+}
+
+// The tied mode: lambda = 1.157 mu(W) from E*, W, R and D0 (Johnson & Greenwood 1997). The
+// generator gets lambda from the same relation written by hand, mu = (R W^2/(E*^2 D0^3))^(1/3);
+// with E* = 2 MPa, W = 20 mJ/m^2, R = 1 um, D0 = 53.6 nm gives lambda = 1.
+TEST(MdTied, LambdaFromModulusWorkAndCutoff) {
+  Spec s = fitgen::adhesive_spec(Law::md);
+  const double D0 = 53.6e-9;
+  s.lambda = 1.157 * std::cbrt(s.R * s.W * s.W / (s.Estar * s.Estar * D0 * D0 * D0));
+  EXPECT_NEAR(s.lambda, 1.0, 0.01);
+  s.noise = 0.02e-9;
+  afm::fit::Options o = options_for(s, afm::fit::Model::md);
+  o.maugis_lambda.reset();
+  o.cutoff_m = D0;
+  const afm::fit::Result r = afm::fit::fit_branch(branch_of(s, 9), o);
+  ASSERT_TRUE(r.converged);
+  EXPECT_NEAR(r.reduced_modulus_Pa.value / s.Estar, 1.0, 0.01);
+  ASSERT_TRUE(r.work_of_adhesion_J_per_m2);
+  EXPECT_NEAR(r.work_of_adhesion_J_per_m2->value / s.W, 1.0, 0.03);
+  ASSERT_TRUE(r.maugis_lambda);
+  EXPECT_NEAR(*r.maugis_lambda / s.lambda, 1.0, 0.02);
+  // The regime is the thesis rule on mu_T formed with gamma = W/2: mu_T = (lambda / 1.157)
+  // 2^(-2/3) = 0.545 < 1, "DMT", although the Johnson-Greenwood map puts lambda = 1 in MD.
+  ASSERT_TRUE(r.tabor_parameter);
+  EXPECT_NEAR(*r.tabor_parameter, s.lambda / 1.157 / std::cbrt(4.0), 0.01);
+  EXPECT_EQ(r.regime, "DMT");
+}
+
+// --model auto on the retract compares dmt, jkr and md and says why.
+TEST(MdAuto, RetractCandidatesIncludeMd) {
+  Spec s = fitgen::adhesive_spec(Law::md);
+  s.lambda = 0.5;
+  s.noise = 0.02e-9;
+  afm::fit::Options o = options_for(s, afm::fit::Model::automatic);
+  o.maugis_lambda = s.lambda;
+  const afm::fit::Result r = afm::fit::fit_branch(branch_of(s, 13), o);
+  ASSERT_EQ(r.candidates.size(), 3u);
+  EXPECT_EQ(r.candidates[2].model, afm::fit::Model::md);
+  EXPECT_EQ(r.model, afm::fit::Model::md) << r.model_reason;
+  EXPECT_NE(r.model_reason.find("md"), std::string::npos);
 }
 
 }  // namespace

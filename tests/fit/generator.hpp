@@ -16,7 +16,7 @@ namespace fitgen {
 
 constexpr double kPi = 3.14159265358979323846;
 
-enum class Law { hertz, sphere, cone, pyramid, dmt, jkr };
+enum class Law { hertz, sphere, cone, pyramid, dmt, jkr, md };
 
 struct Spec {
   Law law = Law::hertz;
@@ -30,9 +30,10 @@ struct Spec {
   double z_after = 1.5e-6;  // piezo travel beyond contact, m
   std::size_t n = 1000;     // samples per segment
   double noise = 0.0;       // deflection noise rms, m
+  double lambda = 1.0;      // Maugis parameter (Law::md)
 };
 
-// The stiffer adhesive sample the DMT/JKR tests use: E* = 2 MPa, R = 1 um, W = 20 mJ/m^2,
+// The stiffer adhesive sample the DMT/JKR/MD tests use: E* = 2 MPa, R = 1 um, W = 20 mJ/m^2,
 // k = 0.5 N/m, contact at z = 2 um, 0.6 um of baseline and 0.3 um of travel beyond contact.
 inline Spec adhesive_spec(Law law) {
   Spec s;
@@ -92,6 +93,34 @@ inline double jkr_F(const Spec& s, double a) {
 // the minimum of z(a) the lever snaps off.
 inline double jkr_z(const Spec& s, double a) { return s.zc + jkr_delta(s, a) + jkr_F(s, a) / s.k; }
 
+// Maugis-Dugdale (Maugis 1992; Johnson & Greenwood 1997 eqs. 2.11-2.13), parametric in
+// t = ln(m - 1), m = c/a, in long double: A_bar by bisection of the first MD equation
+//   (lambda A^2/2)[s + (m^2 - 2) atan s] + (4 lambda^2 A/3)[s atan s - m + 1] = 1,
+// then P_bar = A^3 - lambda A^2 [s + m^2 atan s], delta_bar = A^2 - (4/3) lambda A s,
+// s = sqrt(m^2 - 1); F = pi W R P_bar, delta = delta_bar (pi^2 W^2 R / K^2)^(1/3), K = 4E*/3.
+struct MdPoint {
+  double delta, F;
+};
+inline MdPoint md_point(const Spec& s, double t) {
+  using LD = long double;
+  const LD mm1 = std::exp(static_cast<LD>(t)), m = 1 + mm1, sq = std::sqrt(mm1 * (m + 1)), at = std::atan(sq);
+  const LD l = s.lambda, c1 = l / 2 * (sq + (m * m - 2) * at), c2 = 4 * l * l / 3 * (sq * at - mm1);
+  LD lo = -80, hi = 80;  // ln A
+  for (int i = 0; i < 72; ++i) {  // 160 / 2^72: below long double's resolution of ln A
+    const LD mid = (lo + hi) / 2, A = std::exp(mid);
+    (c1 * A * A + c2 * A < 1 ? lo : hi) = mid;
+  }
+  const LD A = std::exp((lo + hi) / 2);
+  const LD P = A * A * A - l * A * A * (sq + m * m * at), D = A * A - 4 * l * A * sq / 3;
+  const double K = 4 * s.Estar / 3;
+  return {static_cast<double>(D) * std::cbrt(kPi * kPi * s.W * s.W * s.R / (K * K)),
+          static_cast<double>(P) * kPi * s.W * s.R};
+}
+inline double md_z(const Spec& s, double t) {
+  const MdPoint p = md_point(s, t);
+  return s.zc + p.delta + p.F / s.k;
+}
+
 struct Branch {
   std::vector<double> z, d;
 };
@@ -103,7 +132,7 @@ inline double z_at(const Spec& s, std::size_t i) {
 // Approach: Hertz-type law without adhesion (the adhesive laws use Hertz on approach).
 inline Branch approach(const Spec& s) {
   Spec a = s;
-  if (s.law == Law::dmt || s.law == Law::jkr) a.law = Law::hertz;
+  if (s.law == Law::dmt || s.law == Law::jkr || s.law == Law::md) a.law = Law::hertz;
   Branch b;
   for (std::size_t i = 0; i < s.n; ++i) {
     const double z = z_at(s, i);
@@ -124,11 +153,30 @@ inline Branch retract(const Spec& s) {
       if (const double z = jkr_z(s, a); z < best) { best = z; a_stop = a; }
     }
   }
+  // MD: the lever follows the contact from t = -20 (deep) while z(t) decreases; it snaps
+  // off at the first minimum of z(t), or at a -> 0 (t = 40) when z decreases all the way.
+  double t_stop = 40;
+  if (s.law == Law::md) {
+    double prev = md_z(s, -20);
+    for (double t = -20 + 1e-2; t <= 40; t += 1e-2) {
+      const double z = md_z(s, t);
+      if (z > prev) { t_stop = t - 1e-2; break; }
+      prev = z;
+    }
+  }
   bool free = false;
   for (std::size_t j = 0; j < s.n; ++j) {
     const double z = z_at(s, s.n - 1 - j);
     double d = 0.0;
-    if (!free && s.law == Law::jkr) {
+    if (!free && s.law == Law::md) {
+      if (z < md_z(s, t_stop)) {
+        free = true;
+      } else {
+        double lo = -20, hi = t_stop;  // z(lo) > z >= z(hi)
+        for (int i = 0; i < 64; ++i) (md_z(s, 0.5 * (lo + hi)) > z ? lo : hi) = 0.5 * (lo + hi);
+        d = md_point(s, 0.5 * (lo + hi)).F / s.k;
+      }
+    } else if (!free && s.law == Law::jkr) {
       if (z < jkr_z(s, a_stop)) {
         free = true;
       } else {

@@ -37,6 +37,7 @@ fit::Options FitFlags::options() const {
   o.probe_youngs_modulus_Pa = cc::quantity(probe_youngs_modulus, d::pressure, "--probe-youngs-modulus");
   o.probe_poisson = cc::plain(probe_poisson, "--probe-poisson");
   o.cutoff_m = cc::positive_quantity(d0, d::length, "--d0");
+  if (!md_lambda.empty()) o.maugis_lambda = cc::plain(md_lambda, "--md-lambda");
   o.criterion = fit::parse_criterion(criterion);
   if (branch == "approach") {
     o.auto_branch = fit::Branch::approach;
@@ -64,6 +65,7 @@ nlohmann::json FitFlags::json(const std::string& tip_radius) const {
           {"probe_youngs_modulus", probe_youngs_modulus},
           {"probe_poisson", probe_poisson},
           {"d0", d0},
+          {"md_lambda", md_lambda},
           {"criterion", criterion},
           {"branch", branch},
           {"contact_method", contact_method}};
@@ -72,7 +74,7 @@ nlohmann::json FitFlags::json(const std::string& tip_radius) const {
 void add_fit_flags(CLI::App* sub, FitFlags& f, std::string& tip_radius) {
   sub->add_option("--model", f.model,
                   "hertz (paraboloid), sphere (Sneddon), cone (Sneddon), pyramid (Bilodeau), blunted-cone "
-                  "(Briscoe), dmt, jkr, jkr-two-point (retract; Sun et al.), or auto (by AIC/BIC)")
+                  "(Briscoe), dmt, jkr, md (Maugis-Dugdale), jkr-two-point (retract; Sun et al.), or auto (by AIC/BIC)")
       ->capture_default_str();
   // The tip radius is --tip-radius (add_input_options); --radius stays as a hidden alias.
   auto* alias = sub->add_option("--radius", tip_radius, "Alias of --tip-radius")->group("");
@@ -96,8 +98,10 @@ void add_fit_flags(CLI::App* sub, FitFlags& f, std::string& tip_radius) {
   sub->add_option("--probe-poisson", f.probe_poisson, "Probe Poisson ratio")->capture_default_str();
   sub->add_option("--d0", f.d0, "Cut-off distance D0 for the Hamaker constant and the Tabor parameter")
       ->capture_default_str();
+  sub->add_option("--md-lambda", f.md_lambda,
+                  "md: hold the Maugis parameter lambda at this value (default: 1.157 mu(W) from E*, W, R and --d0)");
   sub->add_option("--criterion", f.criterion, "--model auto: aic or bic")->capture_default_str();
-  sub->add_option("--branch", f.branch, "--model auto: compare the approach models or (retract) dmt and jkr")
+  sub->add_option("--branch", f.branch, "--model auto: compare the approach models or (retract) dmt, jkr and md")
       ->capture_default_str();
   sub->add_option("--contact-method", f.contact_method, "Initial contact point: rov or piecewise")
       ->capture_default_str();

@@ -25,6 +25,7 @@ struct FitFlags {
   std::string poisson = "0.5";
   std::string probe_youngs_modulus, probe_poisson = "0.25";
   std::string d0 = "0.165nm";
+  std::string md_lambda;  ///< md: a fixed Maugis parameter; empty: tied to E*, W and D0
   std::string criterion = "bic";
   std::string branch = "approach";
   std::string contact_method = "rov";

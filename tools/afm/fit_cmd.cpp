@@ -59,7 +59,10 @@ nlohmann::json estimate_json(nlohmann::json& j, const char* key, const std::opti
 /// A = 12 D0^2 F / (c R) from the curve's own pull-off, with the fitted model's coefficient.
 std::optional<double> hamaker_from_pulloff(const fit::Result& r, double d0) {
   if (!r.pulloff_force_N || !r.radius_m || !fit::is_adhesive(r.model)) return std::nullopt;
-  const double c = r.model != fit::Model::dmt ? contact::kJkrCoefficient : contact::kDmtCoefficient;
+  const double c = r.model == fit::Model::dmt ? contact::kDmtCoefficient
+                   : r.model == fit::Model::md && r.maugis_lambda
+                       ? contact::md_pulloff_coefficient_tabulated(*r.maugis_lambda)
+                       : contact::kJkrCoefficient;
   return contact::hamaker_from_pulloff_force(*r.pulloff_force_N, *r.radius_m, d0, c);
 }
 

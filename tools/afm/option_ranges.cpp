@@ -83,6 +83,8 @@ const OptionRange kRanges[] = {
     // Incompressible samples (cells, gels: nu = 0.5) are the usual case of an indentation fit.
     {"--sample-poisson", d::none, -1.0, 0.5, "", 1.0, "a Poisson ratio", true, false},
     {"--force-fraction", d::none, 0.0, 1.0, "", 1.0, "a fraction of the maximum force", true, false},
+    // The Maugis parameter: 0.01 is DMT, 100 JKR to 0.1 % in the pull-off coefficient.
+    {"--md-lambda", d::none, 0.0, 1e3, "", 1.0, "a Maugis parameter", true, false},
     {"--start-gap", d::length, 0.0, 1e-3, "nm", 1e-9, "a start gap", false, false},
     {"--press-travel", d::length, 0.0, 1e-3, "nm", 1e-9, "a travel beyond contact", false, false},
     {"--retract-beyond", d::length, 0.0, 1e-3, "nm", 1e-9, "a retract distance", false, false},

@@ -175,7 +175,13 @@ inline Regime regime_johnson_greenwood(double maugis_lambda) {
 ///   P_bar = A^3 - lambda A^2 [s + m^2 atan s],  s = sqrt(m^2 - 1).
 /// `m_minus_1` = m - 1 > 0 (passed separately so that m -> 1 keeps its precision).
 template <class T>
-T md_dimensionless_load(double m_minus_1, const T& lambda) {
+T md_dimensionless_load(double m_minus_1, const T& lambda);
+
+/// The dimensionless contact radius A_bar = a (K/(pi W R^2))^(1/3) of the Maugis-Dugdale
+/// contact at m = c/a: the positive root of the first MD equation quoted above (Maugis 1992
+/// eq. 6.17; Johnson & Greenwood 1997 eq. 2.11).
+template <class T>
+T md_dimensionless_radius(double m_minus_1, const T& lambda) {
   using std::sqrt;
   const double m = 1.0 + m_minus_1;
   const double s = std::sqrt(m_minus_1 * (m + 1.0));
@@ -190,8 +196,27 @@ T md_dimensionless_load(double m_minus_1, const T& lambda) {
   const T qa = 0.5 * lambda * (s + (m * m - 2.0) * at);
   const T qb = (4.0 / 3.0) * lambda * lambda * q;
   // Positive root of qa A^2 + qb A - 1 = 0, in the form without cancellation.
-  const T a_bar = 2.0 / (qb + sqrt(qb * qb + 4.0 * qa));
-  return a_bar * a_bar * a_bar - lambda * a_bar * a_bar * (s + m * m * at);
+  return 2.0 / (qb + sqrt(qb * qb + 4.0 * qa));
+}
+
+template <class T>
+T md_dimensionless_load(double m_minus_1, const T& lambda) {
+  const double m = 1.0 + m_minus_1;
+  const double s = std::sqrt(m_minus_1 * (m + 1.0));
+  const T a_bar = md_dimensionless_radius(m_minus_1, lambda);
+  return a_bar * a_bar * a_bar - lambda * a_bar * a_bar * (s + m * m * std::atan(s));
+}
+
+/// Dimensionless indentation of the Maugis-Dugdale contact at m = c/a,
+///   delta_bar = A_bar^2 - (4/3) lambda A_bar sqrt(m^2 - 1),
+/// delta_bar = delta (K^2/(pi^2 W^2 R))^(1/3), K = 4E*/3 (Maugis 1992, J. Colloid Interface
+/// Sci. 150, 243, eq. 6.18; Johnson & Greenwood 1997 eq. 2.13). lambda -> infinity gives
+/// JKR's a^2/R - sqrt(2 pi W a/E*), lambda -> 0 Hertz's a^2/R.
+template <class T>
+T md_dimensionless_depth(double m_minus_1, const T& lambda) {
+  const double s = std::sqrt(m_minus_1 * (m_minus_1 + 2.0));
+  const T a_bar = md_dimensionless_radius(m_minus_1, lambda);
+  return a_bar * a_bar - (4.0 / 3.0) * lambda * a_bar * s;
 }
 
 /// The m - 1 at which the MD load is least (the pull-off under load control), found by a
@@ -494,6 +519,95 @@ T jkr_force(const T& reduced_modulus_Pa, const T& radius_m, const T& work_of_adh
   const T a = detail::lift_root(
       a0, jkr_depth(reduced_modulus_Pa, radius_m, work_of_adhesion_J_per_m2, T(a0)) - depth_m, slope);
   return jkr_force_at_radius(reduced_modulus_Pa, radius_m, work_of_adhesion_J_per_m2, a);
+}
+
+namespace detail {
+/// The end of the MD branch that is stable under depth control, in t = ln(m - 1): the first
+/// minimum of delta_bar(t) from large contacts (t = -18) on, or a -> 0 (t = 40, the range of
+/// md_pulloff_m_minus_1) when delta_bar decreases all the way. A scan by 0.25, then a golden
+/// section. Kept for the last lambda per thread (a fit evaluates many depths at one lambda).
+struct MdBranchEnd {
+  double lambda = -1.0, t = 0.0, depth_bar = 0.0;
+};
+inline MdBranchEnd md_branch_end(double lambda) {
+  thread_local MdBranchEnd last;
+  if (last.lambda == lambda) return last;
+  auto g = [lambda](double t) { return md_dimensionless_depth(std::exp(t), lambda); };
+  constexpr double t_lo = -18.0, t_hi = 40.0, step = 0.25;
+  MdBranchEnd end{lambda, t_hi, g(t_hi)};
+  double g_prev = g(t_lo);
+  for (double t = t_lo + step; t <= t_hi; t += step) {
+    const double v = g(t);
+    if (v > g_prev) {  // the least depth lies in (t - 2 step, t)
+      double a = t - 2.0 * step, b = t;
+      const double gr = 0.5 * (std::sqrt(5.0) - 1.0);
+      double x1 = b - gr * (b - a), x2 = a + gr * (b - a), f1 = g(x1), f2 = g(x2);
+      for (int i = 0; i < 80 && b - a > 1e-12; ++i) {
+        if (f1 < f2) {
+          b = x2, x2 = x1, f2 = f1, x1 = b - gr * (b - a), f1 = g(x1);
+        } else {
+          a = x1, x1 = x2, f1 = f2, x2 = a + gr * (b - a), f2 = g(x2);
+        }
+      }
+      end.t = 0.5 * (a + b);
+      end.depth_bar = g(end.t);
+      break;
+    }
+    g_prev = v;
+  }
+  last = end;
+  return end;
+}
+
+/// The MD state t = ln(m - 1) at dimensionless depth delta_bar on that stable branch (where
+/// delta_bar decreases in t): bisection on (-18, t_end). A depth below the branch's least
+/// gives its end (the contact cannot stay there).
+inline double md_branch_t(double lambda, double depth_bar) {
+  const MdBranchEnd end = md_branch_end(lambda);
+  if (depth_bar <= end.depth_bar) return end.t;
+  double lo = -18.0, hi = end.t;
+  if (md_dimensionless_depth(std::exp(lo), lambda) <= depth_bar) return lo;
+  for (int i = 0; i < 64 && hi - lo > 1e-13; ++i) {
+    const double mid = 0.5 * (lo + hi);
+    (md_dimensionless_depth(std::exp(mid), lambda) > depth_bar ? lo : hi) = mid;
+  }
+  return 0.5 * (lo + hi);
+}
+}  // namespace detail
+
+/// Maugis-Dugdale force at indentation delta for E*, W and the Maugis parameter lambda
+/// (Maugis 1992; Johnson & Greenwood 1997): delta_bar(m) and P_bar(m) above, solved for m
+/// on the stable branch under depth control, F = pi W R P_bar. lambda -> 0 is DMT
+/// (Hertz - 2 pi R W), lambda -> infinity JKR. The root is found in double; a ceres::Jet gets
+/// the first derivative by one Newton step in T at that root (implicit function theorem),
+/// with d/dt by central differences in t = ln(m - 1).
+template <class T>
+T md_force(const T& reduced_modulus_Pa, const T& radius_m, const T& work_of_adhesion_J_per_m2,
+           const T& lambda, const T& depth_m) {
+  using std::cbrt;
+  if (!(detail::scalar(work_of_adhesion_J_per_m2) > 0.0) || !(detail::scalar(lambda) > 0.0))
+    return forces::hertz_force(reduced_modulus_Pa, radius_m, depth_m);  // no adhesion
+  const T K = contact_modulus_K(reduced_modulus_Pa);
+  const T piW = kPi * work_of_adhesion_J_per_m2;
+  const T depth_scale = cbrt(piW * piW * radius_m / (K * K));
+  const T depth_bar = depth_m / depth_scale;
+  const double l0 = detail::scalar(lambda);
+  const double t0 = detail::md_branch_t(l0, detail::scalar(depth_bar));
+  const double h = 1e-5;
+  auto dd = [&](double t) { return md_dimensionless_depth(std::exp(t), l0); };
+  auto pp = [&](double t) { return md_dimensionless_load(std::exp(t), l0); };
+  const double ddt = (dd(t0 + h) - dd(t0 - h)) / (2.0 * h);
+  const double dpt = (pp(t0 + h) - pp(t0 - h)) / (2.0 * h);
+  const double mm1 = std::exp(t0);
+  // On the branch (not clamped at its end): t moves with the target depth and lambda.
+  const bool interior = std::fabs(md_dimensionless_depth(mm1, l0) - detail::scalar(depth_bar)) <=
+                        1e-9 * (1.0 + std::fabs(detail::scalar(depth_bar)));
+  T p_bar = md_dimensionless_load(mm1, lambda);
+  if (interior && ddt != 0.0) {
+    const T dt = -(md_dimensionless_depth(mm1, lambda) - depth_bar) / ddt;
+    p_bar = p_bar + dpt * dt;
+  }
+  return piW * radius_m * p_bar;
 }
 
 /// JKR two-point method (Sun, Akhremitchev & Walker 2004, Langmuir 20, 5837): from the

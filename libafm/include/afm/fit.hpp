@@ -21,12 +21,15 @@ namespace afm::fit {
 
 /// jkr_two_point: not a least-squares fit but the two-point method of Sun, Akhremitchev &
 /// Walker (2004) on the retract (E* and W from the zero-force and the minimum-force points).
-enum class Model { hertz, sphere, cone, pyramid, blunted_cone, dmt, jkr, automatic, jkr_two_point };
-/// "hertz", "sphere", "cone", "pyramid", "blunted-cone", "dmt", "jkr", "auto", "jkr-two-point".
+/// md: Maugis-Dugdale (retract), the Maugis parameter fixed (Options::maugis_lambda) or tied to
+/// E* and W through D0 (lambda = 1.157 mu(W)).
+enum class Model { hertz, sphere, cone, pyramid, blunted_cone, dmt, jkr, automatic, jkr_two_point, md };
+/// "hertz", "sphere", "cone", "pyramid", "blunted-cone", "dmt", "jkr", "auto", "jkr-two-point",
+/// "md".
 std::string_view to_string(Model m);
 /// Parses the names above; InvalidArgument listing them otherwise.
 Model parse_model(std::string_view text);
-/// DMT, JKR and the JKR two-point method have a work of adhesion and use the retract branch.
+/// DMT, JKR, MD and the JKR two-point method have a work of adhesion and use the retract branch.
 bool is_adhesive(Model m);
 
 enum class Branch { approach, retract };
@@ -57,11 +60,14 @@ struct Options {
   /// Probe elastic constants; absent: a rigid probe (E* = E/(1 - nu^2)).
   std::optional<double> probe_youngs_modulus_Pa;
   double probe_poisson = 0.25;
-  /// D0 for the Hamaker constant from W and the Tabor parameter.
+  /// D0 for the Hamaker constant from W and the Tabor parameter (and md's tied lambda).
   double cutoff_m = forces::kDefaultCutoff_m;
+  /// md: the Maugis parameter held fixed at this value; none: lambda = 1.157 mu(W) from the
+  /// fitted E*, W, the radius and D0 (self-consistent, Johnson & Greenwood 1997).
+  std::optional<double> maugis_lambda;
   Criterion criterion = Criterion::bic;
   /// The branch --model auto compares on: approach (hertz, sphere, cone, pyramid, blunted
-  /// cone, as the geometry allows) or retract (dmt, jkr).
+  /// cone, as the geometry allows) or retract (dmt, jkr, md).
   Branch auto_branch = Branch::approach;
   /// fit_curve: the indentation from the measured height (closed-loop sensor) when the
   /// segment has one, as JPK DP and nanite do (tip position = measured height + F/k); false:
@@ -93,7 +99,7 @@ struct Result {
   bool converged = false;
   Estimate reduced_modulus_Pa;
   Estimate youngs_modulus_Pa;  ///< sample E from E*, nu_s and the probe (rigid if none)
-  std::optional<Estimate> work_of_adhesion_J_per_m2;  ///< DMT, JKR
+  std::optional<Estimate> work_of_adhesion_J_per_m2;  ///< DMT, JKR, MD
   Estimate contact_point_z_m;  ///< u95 = 0 when fixed
   bool contact_point_free = true;
   /// Weighted RSS / (sigma_F^2 ndf), sigma_F = k x the baseline noise: about 1 when the
@@ -107,7 +113,7 @@ struct Result {
   double fit_z_lo_m = 0.0, fit_z_hi_m = 0.0;  ///< piezo range of the fitted samples
   // From the measured E* and W (adhesive models): the thesis chain.
   std::optional<double> tabor_parameter;    ///< thesis convention, gamma = W/2
-  std::optional<double> maugis_lambda;      ///< 1.157 mu(W)
+  std::optional<double> maugis_lambda;      ///< 1.157 mu(W); md: the lambda of the fitted curve
   std::string regime;                       ///< "DMT", "MD", "JKR" (thesis rule), or empty
   std::optional<Estimate> hamaker_from_work_J;  ///< A = 24 pi D0^2 gamma
   std::optional<double> radius_m, half_angle_rad;

@@ -22,7 +22,16 @@ namespace {
 
 constexpr Model kAllModels[] = {Model::hertz, Model::sphere,      Model::cone, Model::pyramid,
                                 Model::blunted_cone, Model::dmt, Model::jkr, Model::automatic,
-                                Model::jkr_two_point};
+                                Model::jkr_two_point, Model::md};
+
+/// md's Maugis parameter: fixed, or lambda = 1.157 mu(W) from E*, W, R and D0 (in T, so that
+/// the fit sees its dependence on E* and W).
+template <class T>
+T md_lambda_T(const Options& o, const T& E, const T& W) {
+  if (o.maugis_lambda) return T(*o.maugis_lambda);
+  const T D0(o.cutoff_m);
+  return contact::maugis_parameter(forces::hamaker_from_work_of_adhesion(W, D0), T(o.radius_m.value_or(0.0)), E, D0);
+}
 
 /// The model force in T at indentation delta (E*, W in T; geometry in double).
 template <class T>
@@ -43,6 +52,7 @@ T force_T(Model m, const Options& o, const T& E, const T& W, const T& delta) {
       return forces::hertz_force(E, R, delta) - 2.0 * forces::kPi * R * W;
     case Model::jkr:
     case Model::jkr_two_point: return contact::jkr_force(E, R, W, delta);
+    case Model::md: return contact::md_force(E, R, W, md_lambda_T(o, E, W), delta);
     case Model::automatic: break;
   }
   return T(0.0);
@@ -144,7 +154,8 @@ Scales initial_scales(Model m, const Options& o, const Selection& s, const Branc
   }
   sc.F = fabs_max > 0.0 ? fabs_max : 1e-12;
   const double R = o.radius_m.value_or(1.0);
-  if (is_adhesive(m)) sc.W = std::max(-fmin, 1e-3 * sc.F) / ((m == Model::jkr ? 1.5 : 2.0) * forces::kPi * R);
+  const double c = m == Model::jkr ? contact::kJkrCoefficient : m == Model::md ? 1.75 : contact::kDmtCoefficient;
+  if (is_adhesive(m)) sc.W = std::max(-fmin, 1e-3 * sc.F) / (c * forces::kPi * R);
   const Model shape = is_adhesive(m) ? Model::hertz : m;
   double num = 0.0, den = 0.0;
   for (std::size_t i = 0; i < s.z.size(); ++i) {
@@ -313,13 +324,19 @@ Result fit_one(Model m, const BranchData& b, const Options& o, const Selection& 
     r.max_indentation_m = std::max(r.max_indentation_m, s.z[i] - r.contact_point_z_m.value - s.d[i]);
   if (!sv.converged) r.notes.push_back("the fit did not converge: " + sv.message);
   derived_quantities(r, o);
+  if (m == Model::md && o.maugis_lambda) {
+    if (r.maugis_lambda)
+      r.notes.push_back(fmt::format("md: lambda fixed at {:.4g}; the fitted E* and W with D0 give {:.4g}",
+                                    *o.maugis_lambda, *r.maugis_lambda));
+    r.maugis_lambda = *o.maugis_lambda;
+  }
   return r;
 }
 
 std::vector<Model> auto_candidates(const Options& o, Branch branch) {
   std::vector<Model> c;
   if (branch == Branch::retract) {
-    if (o.radius_m) c = {Model::dmt, Model::jkr};
+    if (o.radius_m) c = {Model::dmt, Model::jkr, Model::md};
   } else {
     if (o.radius_m) c = {Model::hertz, Model::sphere};
     if (o.half_angle_rad) {
@@ -388,6 +405,7 @@ std::string_view to_string(Model m) {
     case Model::jkr: return "jkr";
     case Model::automatic: return "auto";
     case Model::jkr_two_point: return "jkr-two-point";
+    case Model::md: return "md";
   }
   return "?";
 }
@@ -396,10 +414,12 @@ Model parse_model(std::string_view text) {
   for (Model m : kAllModels)
     if (text == to_string(m)) return m;
   throw InvalidArgument(fmt::format("--model: unknown fit model '{}' (expected hertz, sphere, cone, pyramid, "
-                                    "blunted-cone, dmt, jkr, jkr-two-point or auto)", text));
+                                    "blunted-cone, dmt, jkr, md, jkr-two-point or auto)", text));
 }
 
-bool is_adhesive(Model m) { return m == Model::dmt || m == Model::jkr || m == Model::jkr_two_point; }
+bool is_adhesive(Model m) {
+  return m == Model::dmt || m == Model::jkr || m == Model::md || m == Model::jkr_two_point;
+}
 
 std::string_view to_string(Branch b) { return b == Branch::approach ? "approach" : "retract"; }
 
@@ -427,6 +447,7 @@ void Options::validate() const {
   if (!(sample_poisson > -1.0 && sample_poisson <= 0.5) || !(probe_poisson > -1.0 && probe_poisson <= 0.5))
     throw InvalidArgument("fit: a Poisson ratio must be in (-1, 0.5]");
   if (!(cutoff_m > 0.0)) throw InvalidArgument("fit: the cut-off distance D0 must be > 0");
+  positive(maugis_lambda, "the Maugis parameter lambda");
 }
 
 std::vector<double> indentation_m(std::span<const double> z_m, std::span<const double> deflection_m,
