@@ -7,8 +7,10 @@
 #include <fmt/format.h>
 #include <nlohmann/json.hpp>
 
+#include "json_support.hpp"
 #include "test_support.hpp"
 
+using afm::test::json_of;
 using afm::test::run_afm;
 
 namespace {
@@ -16,14 +18,6 @@ const std::string kMica =
     "hamaker --deflection 104.54nm --deflection-u 1.40nm --k 0.485N/m --k-u 0.006N/m --radius 76.98nm "
     "--radius-u 10.39nm";
 
-nlohmann::json json_of(const afm::test::CommandResult& r) {
-  try {
-    return nlohmann::json::parse(r.out);
-  } catch (const std::exception& e) {
-    ADD_FAILURE() << "not JSON: " << e.what() << "\n" << r.out << r.err;
-    return {};
-  }
-}
 }  // namespace
 
 TEST(CliHamaker, MicaJsonContract) {

@@ -11,8 +11,10 @@
 #include <nlohmann/json.hpp>
 
 #include "generator.hpp"
+#include "json_support.hpp"
 #include "test_support.hpp"
 
+using afm::test::json_of;
 using afm::test::run_afm;
 
 namespace {
@@ -30,14 +32,6 @@ std::string native_csv(const fitgen::Spec& s, std::uint64_t seed, const std::str
   return out.str();
 }
 
-nlohmann::json json_of(const afm::test::CommandResult& r) {
-  try {
-    return nlohmann::json::parse(r.out);
-  } catch (const std::exception& e) {
-    ADD_FAILURE() << "not JSON: " << e.what() << "\n" << r.out << r.err;
-    return {};
-  }
-}
 
 fitgen::Spec hertz_spec() {
   fitgen::Spec s;

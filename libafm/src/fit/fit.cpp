@@ -14,6 +14,7 @@
 #include "afm/contact.hpp"
 #include "afm/error.hpp"
 #include "afm/stats.hpp"
+#include "core/solver_options.hpp"
 #include "internal.hpp"
 
 namespace afm::fit {
@@ -195,13 +196,7 @@ Solved solve_weighted(Model m, const Options& o, const Selection& s, const Branc
   if (is_adhesive(m)) problem.SetParameterLowerBound(out.p, 2, 0.0);
   problem.SetParameterLowerBound(out.p, 0, -40.0);
   problem.SetParameterUpperBound(out.p, 0, 40.0);
-  ceres::Solver::Options so;
-  so.linear_solver_type = ceres::DENSE_QR;
-  so.max_num_iterations = 200;
-  so.function_tolerance = 1e-12;
-  so.gradient_tolerance = 1e-14;
-  so.parameter_tolerance = 1e-12;
-  so.logging_type = ceres::SILENT;
+  const ceres::Solver::Options so = dense_solver_options({.function = 1e-12, .gradient = 1e-14, .parameter = 1e-12});
   ceres::Solver::Summary summary;
   ceres::Solve(so, &problem, &summary);
   out.converged = summary.IsSolutionUsable() && summary.termination_type == ceres::CONVERGENCE;

@@ -14,6 +14,7 @@
 #include "afm/error.hpp"
 #include "afm/friction.hpp"
 #include "afm/units.hpp"
+#include "core/solver_options.hpp"
 #include "friction/contact_area.hpp"
 #include "friction/stats.hpp"
 #include "friction/table_io.hpp"
@@ -187,13 +188,7 @@ LoadFit fit_cos_family(const std::vector<LoadPoint>& d, LoadModel model, const L
     problem.SetParameterLowerBound(par.data(), 2, 0.0);
     problem.SetParameterUpperBound(par.data(), 2, 1.0);
   }
-  ceres::Solver::Options so;
-  so.linear_solver_type = ceres::DENSE_QR;
-  so.max_num_iterations = 200;
-  so.function_tolerance = 1e-14;
-  so.parameter_tolerance = 1e-12;
-  so.gradient_tolerance = 1e-14;
-  so.logging_type = ceres::SILENT;
+  const ceres::Solver::Options so = dense_solver_options({.function = 1e-14, .gradient = 1e-14, .parameter = 1e-12});
   ceres::Solver::Summary sum;
   ceres::Solve(so, &problem, &sum);
   f.converged = sum.IsSolutionUsable() && sum.termination_type == ceres::CONVERGENCE;
