@@ -110,6 +110,43 @@ TEST(CliFit, DmtWorkTaborAndHamaker) {
   EXPECT_EQ(tj["convention"], "thesis");
 }
 
+// --model md on the generator's own Maugis-Dugdale retract (lambda = 0.5, pull-off
+// coefficient 1.718): the keys, lambda as given, and the pull-off Hamaker constant
+// with the MD coefficient, which gives back A = 12 pi D0^2 W = 2.053e-20 J.
+TEST(CliFit, MaugisDugdaleJson) {
+  fitgen::Spec s = fitgen::adhesive_spec(fitgen::Law::md);
+  s.lambda = 0.5;
+  s.noise = 0.02e-9;
+  const auto p = afm::test::temp_dir("fit_cli_md") / "md.csv";
+  afm::test::write_file(p, native_csv(s, 8));
+  const auto r = run_afm(fmt::format("fit {} --model md --md-lambda 0.5 --json", p.string()));
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  const auto j = json_of(r);
+  const auto c = j["curves"][0];
+  EXPECT_EQ(c["model"], "md");
+  EXPECT_EQ(c["branch"], "retract");
+  EXPECT_NEAR(c["reduced_modulus_Pa"].get<double>() / 2e6, 1.0, 0.01);
+  EXPECT_NEAR(c["work_of_adhesion_J_per_m2"].get<double>() / 0.02, 1.0, 0.03);
+  EXPECT_GT(c["work_of_adhesion_J_per_m2_u95"].get<double>(), 0.0);
+  EXPECT_DOUBLE_EQ(c["maugis_lambda"].get<double>(), 0.5);
+  EXPECT_TRUE(c["regime"].is_string());
+  EXPECT_TRUE(c["tabor_parameter"].is_number());
+  EXPECT_NEAR(c["hamaker_from_work_J"].get<double>() / 2.0527e-20, 1.0, 0.03);
+  EXPECT_NEAR(c["hamaker_from_pulloff_J"].get<double>() / 2.0527e-20, 1.0, 0.03);
+  EXPECT_EQ(j["options"]["md_lambda"], "0.5");
+  // auto on the retract compares dmt, jkr and md.
+  const auto a = run_afm(fmt::format("fit {} --model auto --branch retract --md-lambda 0.5 --json", p.string()));
+  ASSERT_EQ(a.exit_code, 0) << a.err;
+  const auto ac = json_of(a)["curves"][0];
+  ASSERT_EQ(ac["candidates"].size(), 3u);
+  EXPECT_EQ(ac["candidates"][2]["model"], "md");
+  EXPECT_EQ(ac["model"], "md") << ac["model_reason"];
+  // A lambda out of range is a flag error (exit 1) naming the flag.
+  const auto bad = run_afm(fmt::format("fit {} --model md --md-lambda 0", p.string()));
+  EXPECT_EQ(bad.exit_code, 1);
+  EXPECT_NE(bad.err.find("--md-lambda"), std::string::npos) << bad.err;
+}
+
 TEST(CliFit, FromFitNeedsAnAdhesiveFit) {
   const auto dir = afm::test::temp_dir("fit_cli_fromfit");
   const auto p = dir / "hertz.csv";
