@@ -12,6 +12,7 @@
 
 #include "generator.hpp"
 #include "json_support.hpp"
+#include "png_check.hpp"
 #include "test_support.hpp"
 
 using afm::test::json_of;
@@ -145,6 +146,23 @@ TEST(CliFit, MaugisDugdaleJson) {
   const auto bad = run_afm(fmt::format("fit {} --model md --md-lambda 0", p.string()));
   EXPECT_EQ(bad.exit_code, 1);
   EXPECT_NE(bad.err.find("--md-lambda"), std::string::npos) << bad.err;
+}
+
+// afm plot curve --fit draws the data, the fitted model and the fit range (gnuplot PNG).
+TEST(CliFit, PlotCurveFitOverlay) {
+  if (afm::test::find_program("gnuplot").empty()) GTEST_SKIP() << "gnuplot not on PATH";
+  fitgen::Spec s = fitgen::adhesive_spec(fitgen::Law::md);
+  s.lambda = 0.5;
+  s.noise = 0.02e-9;
+  const auto dir = afm::test::temp_dir("fit_cli_plot");
+  afm::test::write_file(dir / "md.csv", native_csv(s, 3));
+  const auto png = dir / "fit.png";
+  const auto r = run_afm(fmt::format("plot curve {} --fit --model md --md-lambda 0.5 -o {}", (dir / "md.csv").string(),
+                                     png.string()));
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  const auto img = afm::test::read_png(png);
+  EXPECT_GT(img.width, 0u);
+  EXPECT_GT(afm::test::ink_fraction(img), 0.01);
 }
 
 TEST(CliFit, FromFitNeedsAnAdhesiveFit) {

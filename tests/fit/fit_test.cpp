@@ -11,6 +11,7 @@
 
 #include "afm/contact.hpp"
 #include "afm/error.hpp"
+#include "afm/figures.hpp"
 #include "afm/fit.hpp"
 #include "generator.hpp"
 
@@ -385,6 +386,91 @@ TEST(MdAuto, RetractCandidatesIncludeMd) {
   EXPECT_EQ(r.candidates[2].model, afm::fit::Model::md);
   EXPECT_EQ(r.model, afm::fit::Model::md) << r.model_reason;
   EXPECT_NE(r.model_reason.find("md"), std::string::npos);
+}
+
+}  // namespace
+
+namespace {
+
+// The Dimitriadis bottom-effect option on a Hertz curve of a 4 um bonded layer (nu = 0.5,
+// the generator's printed eq. 12 coefficients; chi = sqrt(R delta)/h up to 0.4 here): with
+// --thickness the fit returns E* (1 %), without it E* comes out high (the layer's substrate
+// stiffens the contact), so the correction is what recovers the input. libafm uses the
+// general-nu eq. 11, whose chi^4 term at nu = 0.5 is -0.0975 where eq. 12 prints +0.0975
+// (docs/contact.md): 0.3 % of the force at chi = 0.4, so the range stays there.
+TEST(FitOptions, DimitriadisThicknessRecoversTheModulus) {
+  Spec s = spec_for(Law::hertz);
+  s.thickness = 4e-6;
+  s.noise = 0.2e-9;
+  const afm::fit::BranchData b = branch_of(s, 21);
+  afm::fit::Options o = options_for(s, afm::fit::Model::hertz);
+  const afm::fit::Result plain = afm::fit::fit_branch(b, o);
+  o.thickness_m = s.thickness;
+  const afm::fit::Result corrected = afm::fit::fit_branch(b, o);
+  ASSERT_TRUE(corrected.converged);
+  EXPECT_NEAR(corrected.reduced_modulus_Pa.value / s.Estar, 1.0, 0.01);
+  const double chi = std::sqrt(s.R * corrected.max_indentation_m) / s.thickness;
+  EXPECT_GT(chi, 0.35);  // the correction is large in this range (factor 1.7 at chi = 0.4)
+  EXPECT_GT(plain.reduced_modulus_Pa.value / s.Estar, 1.0 + 0.01) << "uncorrected E* not high";
+  std::printf("Dimitriadis: chi_max %.2f, E*/input corrected %.4f, uncorrected %.4f\n", chi,
+              corrected.reduced_modulus_Pa.value / s.Estar, plain.reduced_modulus_Pa.value / s.Estar);
+}
+
+// The fit range by depth and by force fraction: the fitted samples stay in the range (the
+// range is taken from the initial contact point, 5 % of the travel past the true one), and
+// E* is still the input.
+TEST(FitOptions, RangeByDepthAndForceFraction) {
+  Spec s = spec_for(Law::hertz);
+  s.noise = 0.2e-9;
+  const afm::fit::BranchData b = branch_of(s, 23);
+  afm::fit::Options o = options_for(s, afm::fit::Model::hertz);
+  const afm::fit::Result full = afm::fit::fit_branch(b, o);
+  o.max_indentation_m = 0.3e-6;
+  const afm::fit::Result depth = afm::fit::fit_branch(b, o);
+  EXPECT_NEAR(depth.reduced_modulus_Pa.value / s.Estar, 1.0, 0.01);
+  EXPECT_LE(depth.max_indentation_m, 0.3e-6 + (b.contact_z_m - s.zc) + 1e-9);
+  EXPECT_LT(depth.points, full.points);
+  o.max_indentation_m.reset();
+  o.max_force_fraction = 0.5;
+  const afm::fit::Result frac = afm::fit::fit_branch(b, o);
+  EXPECT_NEAR(frac.reduced_modulus_Pa.value / s.Estar, 1.0, 0.01);
+  double fmax = 0.0, fmax_fit = 0.0;
+  for (std::size_t i = 0; i < b.z_m.size(); ++i) {
+    fmax = std::max(fmax, b.deflection_m[i]);
+    if (b.z_m[i] <= frac.fit_z_hi_m) fmax_fit = std::max(fmax_fit, b.deflection_m[i]);
+  }
+  EXPECT_LE(fmax_fit, 0.5 * fmax);
+  EXPECT_GT(fmax_fit, 0.45 * fmax);  // the range reaches its bound (samples 2.5 nm apart in z)
+  EXPECT_LT(frac.points, full.points);
+}
+
+// A work-of-adhesion map (afm plot map --quantity work-of-adhesion) of four generator DMT
+// curves on a 2 x 2 grid: each cell is the W of fit_curve on that curve, and within 3 % of
+// the generator's W.
+TEST(FitMaps, WorkOfAdhesionCellsAreTheFittedWork) {
+  Spec s = spec_for(Law::dmt);
+  s.noise = 0.02e-9;
+  afm::figures::ForceMapBuilder map(afm::figures::MapQuantity::work_of_adhesion);
+  afm::fit::Options o = options_for(s, afm::fit::Model::dmt);
+  map.set_fit_options(o);
+  std::vector<double> fitted;
+  for (std::size_t i = 0; i < 4; ++i) {
+    afm::ForceCurve c = fitgen::curve(s, 60 + i);
+    afm::GridPosition g;
+    g.index = i;
+    g.ix = i % 2;
+    g.iy = i / 2;
+    g.nx = 2;
+    g.ny = 2;
+    c.meta.grid = g;
+    fitted.push_back(afm::fit::fit_curve(c, o).work_of_adhesion_J_per_m2->value);
+    map.add(c);
+  }
+  EXPECT_EQ(map.failed(), 0u);
+  for (std::size_t i = 0; i < 4; ++i) {
+    EXPECT_NEAR(map.value(i % 2, i / 2) / fitted[i], 1.0, 1e-9);
+    EXPECT_NEAR(fitted[i] / s.W, 1.0, 0.03);
+  }
 }
 
 }  // namespace

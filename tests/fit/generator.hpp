@@ -31,6 +31,7 @@ struct Spec {
   std::size_t n = 1000;     // samples per segment
   double noise = 0.0;       // deflection noise rms, m
   double lambda = 1.0;      // Maugis parameter (Law::md)
+  double thickness = 0.0;   // > 0: Law::hertz on a bonded layer of this thickness (nu = 0.5)
 };
 
 // The stiffer adhesive sample the DMT/JKR/MD tests use: E* = 2 MPa, R = 1 um, W = 20 mJ/m^2,
@@ -64,13 +65,22 @@ inline double sphere(const Spec& s, double dl) {
   return s.Estar * ((a * a + s.R * s.R) * std::atanh(a / s.R) - a * s.R);
 }
 
+// Dimitriadis et al. 2002 (Biophys. J. 82, 2798) eq. 12 as printed for a bonded layer with
+// nu = 0.5: F = F_Hertz (1 + 1.133 chi + 1.283 chi^2 + 0.769 chi^3 + 0.0975 chi^4),
+// chi = sqrt(R delta)/h.
+inline double bottom_effect(const Spec& s, double dl) {
+  if (s.thickness <= 0 || dl <= 0) return 1.0;
+  const double x = std::sqrt(s.R * dl) / s.thickness;
+  return 1 + 1.133 * x + 1.283 * x * x + 0.769 * x * x * x + 0.0975 * x * x * x * x;
+}
+
 inline double law_force(const Spec& s, double dl) {
   switch (s.law) {
     case Law::cone: return cone(s, dl);
     case Law::pyramid: return pyramid(s, dl);
     case Law::sphere: return sphere(s, dl);
     case Law::dmt: return dl < 0 ? 0 : hertz(s, dl) - 2 * kPi * s.R * s.W;
-    default: return hertz(s, dl);
+    default: return hertz(s, dl) * bottom_effect(s, dl);
   }
 }
 
