@@ -136,7 +136,7 @@ plot::Figure fit_figure(const ForceCurve& curve, const fit::Options& options) {
   plot::Series model{fmt::format("{} fit", fit::to_string(r.model)), {}, {}, {}, plot::Style::line, "#d62728", 2.0, false};
   // Adhesive laws over the fitted range only (JKR and MD reach negative depths before the
   // snap-off; beyond it the lever is free and the law does not apply).
-  const double from = fit::is_adhesive(r.model) ? (hi > lo ? std::min(lo, 0.0) : 0.0) : dmin, to = dmax;
+  const double from = fit::is_adhesive(r.model) ? (hi > lo ? lo : 0.0) : dmin, to = dmax;
   const double W = r.work_of_adhesion_J_per_m2 ? r.work_of_adhesion_J_per_m2->value : 0.0;
   for (int i = 0; i <= 400; ++i) {
     const double delta = from + (to - from) * i / 400.0;

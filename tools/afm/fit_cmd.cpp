@@ -183,6 +183,8 @@ void print_text(const std::vector<FitRecord>& recs, const std::vector<GroupFit>&
                r.max_indentation_m / units::nm, r.points);
     fmt::print("  residual rms {:.3g} pN, chi^2/ndf {}\n", r.residual_rms_N / 1e-12,
                r.chi2_per_ndf ? fmt::format("{:.3g}", *r.chi2_per_ndf) : std::string("- (no baseline noise)"));
+    if (r.model == fit::Model::md && r.maugis_lambda)
+      fmt::print("  Maugis parameter lambda {:.4g} of the fit\n", *r.maugis_lambda);
     if (r.tabor_parameter)
       fmt::print("  Tabor parameter {:.3g} (thesis convention, from the fitted E* and W): {}\n", *r.tabor_parameter,
                  r.regime);
