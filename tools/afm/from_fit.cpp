@@ -47,7 +47,7 @@ std::vector<FitEntry> fit_entries(const std::string& path, std::vector<FileError
     const auto estar = number("reduced_modulus_Pa"), W = number("work_of_adhesion_J_per_m2"), R = number("radius_m");
     if (!estar || !W || !R || !(*W > 0.0)) {
       errors.push_back({key, fmt::format("curves[{}]: needs reduced_modulus_Pa, a positive work_of_adhesion_J_per_m2 "
-                                         "and radius_m (fit with --model dmt or jkr)", i)});
+                                         "and radius_m (fit with --model dmt, jkr or md)", i)});
       continue;
     }
     out.push_back({key, *estar, *W, number("work_of_adhesion_J_per_m2_u95").value_or(0.0), *R});

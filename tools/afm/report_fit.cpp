@@ -191,7 +191,7 @@ std::optional<figures::ForceMapBuilder> fit_map(const std::vector<FitRow>& rows,
     std::optional<double> v;
     std::string reason = r.converged ? "" : "fit_not_converged";
     if (r.converged) v = q == figures::MapQuantity::modulus ? std::optional<double>(r.e) : r.w;
-    if (r.converged && !v) reason = "no_work_of_adhesion (fit dmt or jkr)";
+    if (r.converged && !v) reason = "no_work_of_adhesion (fit dmt, jkr or md)";
     map.add_value(*r.grid, v, reason, path);
   }
   return map;
