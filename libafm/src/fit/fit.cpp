@@ -155,6 +155,7 @@ Scales initial_scales(Model m, const Options& o, const Selection& s, const Branc
   }
   sc.F = fabs_max > 0.0 ? fabs_max : 1e-12;
   const double R = o.radius_m.value_or(1.0);
+  // Start W from the pull-off, F = c pi R W; md: the middle of its 1.5..2 range.
   const double c = m == Model::jkr ? contact::kJkrCoefficient : m == Model::md ? 1.75 : contact::kDmtCoefficient;
   if (is_adhesive(m)) sc.W = std::max(-fmin, 1e-3 * sc.F) / (c * forces::kPi * R);
   const Model shape = is_adhesive(m) ? Model::hertz : m;
