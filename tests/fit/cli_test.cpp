@@ -71,6 +71,15 @@ TEST(CliFit, HertzJsonContractAndGroup) {
   EXPECT_EQ(j["groups"][0]["n"], 3);
   EXPECT_NEAR(j["groups"][0]["mean_reduced_modulus_Pa"].get<double>() / 20e3, 1.0, 0.01);
   EXPECT_GT(j["groups"][0]["ci95_reduced_modulus_Pa"].get<double>(), 0.0);
+  // The group's mean and 95 % interval of the mean from the three curves' E*, by hand:
+  // Student t(0.975, 2) = 4.3027 times the sample SD / sqrt(3).
+  double m = 0.0, ss = 0.0;
+  for (const auto& cv : j["curves"]) m += cv["reduced_modulus_Pa"].get<double>() / 3.0;
+  for (const auto& cv : j["curves"]) ss += std::pow(cv["reduced_modulus_Pa"].get<double>() - m, 2);
+  const double sd = std::sqrt(ss / 2.0);
+  EXPECT_NEAR(j["groups"][0]["mean_reduced_modulus_Pa"].get<double>() / m, 1.0, 1e-12);
+  EXPECT_NEAR(j["groups"][0]["std_reduced_modulus_Pa"].get<double>() / sd, 1.0, 1e-9);
+  EXPECT_NEAR(j["groups"][0]["ci95_reduced_modulus_Pa"].get<double>() / (4.3027 * sd / std::sqrt(3.0)), 1.0, 1e-4);
 }
 
 TEST(CliFit, DmtWorkTaborAndHamaker) {
