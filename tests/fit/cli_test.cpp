@@ -11,8 +11,11 @@
 #include <nlohmann/json.hpp>
 
 #include "generator.hpp"
+#include "json_support.hpp"
+#include "png_check.hpp"
 #include "test_support.hpp"
 
+using afm::test::json_of;
 using afm::test::run_afm;
 
 namespace {
@@ -30,14 +33,6 @@ std::string native_csv(const fitgen::Spec& s, std::uint64_t seed, const std::str
   return out.str();
 }
 
-nlohmann::json json_of(const afm::test::CommandResult& r) {
-  try {
-    return nlohmann::json::parse(r.out);
-  } catch (const std::exception& e) {
-    ADD_FAILURE() << "not JSON: " << e.what() << "\n" << r.out << r.err;
-    return {};
-  }
-}
 
 fitgen::Spec hertz_spec() {
   fitgen::Spec s;
@@ -76,6 +71,15 @@ TEST(CliFit, HertzJsonContractAndGroup) {
   EXPECT_EQ(j["groups"][0]["n"], 3);
   EXPECT_NEAR(j["groups"][0]["mean_reduced_modulus_Pa"].get<double>() / 20e3, 1.0, 0.01);
   EXPECT_GT(j["groups"][0]["ci95_reduced_modulus_Pa"].get<double>(), 0.0);
+  // The group's mean and 95 % interval of the mean from the three curves' E*, by hand:
+  // Student t(0.975, 2) = 4.3027 times the sample SD / sqrt(3).
+  double m = 0.0, ss = 0.0;
+  for (const auto& cv : j["curves"]) m += cv["reduced_modulus_Pa"].get<double>() / 3.0;
+  for (const auto& cv : j["curves"]) ss += std::pow(cv["reduced_modulus_Pa"].get<double>() - m, 2);
+  const double sd = std::sqrt(ss / 2.0);
+  EXPECT_NEAR(j["groups"][0]["mean_reduced_modulus_Pa"].get<double>() / m, 1.0, 1e-12);
+  EXPECT_NEAR(j["groups"][0]["std_reduced_modulus_Pa"].get<double>() / sd, 1.0, 1e-9);
+  EXPECT_NEAR(j["groups"][0]["ci95_reduced_modulus_Pa"].get<double>() / (4.3027 * sd / std::sqrt(3.0)), 1.0, 1e-4);
 }
 
 TEST(CliFit, DmtWorkTaborAndHamaker) {
@@ -114,6 +118,60 @@ TEST(CliFit, DmtWorkTaborAndHamaker) {
   EXPECT_NEAR(tj["tabor"].get<double>() / 177.2, 1.0, 0.02);
   EXPECT_EQ(tj["regime"], "JKR");
   EXPECT_EQ(tj["convention"], "thesis");
+}
+
+// --model md on the generator's own Maugis-Dugdale retract (lambda = 0.5, pull-off
+// coefficient 1.718): the keys, lambda as given, and the pull-off Hamaker constant
+// with the MD coefficient, which gives back A = 12 pi D0^2 W = 2.053e-20 J.
+TEST(CliFit, MaugisDugdaleJson) {
+  fitgen::Spec s = fitgen::adhesive_spec(fitgen::Law::md);
+  s.lambda = 0.5;
+  s.noise = 0.02e-9;
+  const auto p = afm::test::temp_dir("fit_cli_md") / "md.csv";
+  afm::test::write_file(p, native_csv(s, 8));
+  const auto r = run_afm(fmt::format("fit {} --model md --md-lambda 0.5 --json", p.string()));
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  const auto j = json_of(r);
+  const auto c = j["curves"][0];
+  EXPECT_EQ(c["model"], "md");
+  EXPECT_EQ(c["branch"], "retract");
+  EXPECT_NEAR(c["reduced_modulus_Pa"].get<double>() / 2e6, 1.0, 0.01);
+  EXPECT_NEAR(c["work_of_adhesion_J_per_m2"].get<double>() / 0.02, 1.0, 0.03);
+  EXPECT_GT(c["work_of_adhesion_J_per_m2_u95"].get<double>(), 0.0);
+  EXPECT_DOUBLE_EQ(c["maugis_lambda"].get<double>(), 0.5);
+  EXPECT_TRUE(c["regime"].is_string());
+  EXPECT_TRUE(c["tabor_parameter"].is_number());
+  EXPECT_NEAR(c["hamaker_from_work_J"].get<double>() / 2.0527e-20, 1.0, 0.03);
+  EXPECT_NEAR(c["hamaker_from_pulloff_J"].get<double>() / 2.0527e-20, 1.0, 0.03);
+  EXPECT_EQ(j["options"]["md_lambda"], "0.5");
+  // auto on the retract compares dmt, jkr and md.
+  const auto a = run_afm(fmt::format("fit {} --model auto --branch retract --md-lambda 0.5 --json", p.string()));
+  ASSERT_EQ(a.exit_code, 0) << a.err;
+  const auto ac = json_of(a)["curves"][0];
+  ASSERT_EQ(ac["candidates"].size(), 3u);
+  EXPECT_EQ(ac["candidates"][2]["model"], "md");
+  EXPECT_EQ(ac["model"], "md") << ac["model_reason"];
+  // A lambda out of range is a flag error (exit 1) naming the flag.
+  const auto bad = run_afm(fmt::format("fit {} --model md --md-lambda 0", p.string()));
+  EXPECT_EQ(bad.exit_code, 1);
+  EXPECT_NE(bad.err.find("--md-lambda"), std::string::npos) << bad.err;
+}
+
+// afm plot curve --fit draws the data, the fitted model and the fit range (gnuplot PNG).
+TEST(CliFit, PlotCurveFitOverlay) {
+  if (afm::test::find_program("gnuplot").empty()) GTEST_SKIP() << "gnuplot not on PATH";
+  fitgen::Spec s = fitgen::adhesive_spec(fitgen::Law::md);
+  s.lambda = 0.5;
+  s.noise = 0.02e-9;
+  const auto dir = afm::test::temp_dir("fit_cli_plot");
+  afm::test::write_file(dir / "md.csv", native_csv(s, 3));
+  const auto png = dir / "fit.png";
+  const auto r = run_afm(fmt::format("plot curve {} --fit --model md --md-lambda 0.5 -o {}", (dir / "md.csv").string(),
+                                     png.string()));
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  const auto img = afm::test::read_png(png);
+  EXPECT_GT(img.width, 0u);
+  EXPECT_GT(afm::test::ink_fraction(img), 0.01);
 }
 
 TEST(CliFit, FromFitNeedsAnAdhesiveFit) {

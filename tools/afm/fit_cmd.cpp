@@ -59,7 +59,10 @@ nlohmann::json estimate_json(nlohmann::json& j, const char* key, const std::opti
 /// A = 12 D0^2 F / (c R) from the curve's own pull-off, with the fitted model's coefficient.
 std::optional<double> hamaker_from_pulloff(const fit::Result& r, double d0) {
   if (!r.pulloff_force_N || !r.radius_m || !fit::is_adhesive(r.model)) return std::nullopt;
-  const double c = r.model != fit::Model::dmt ? contact::kJkrCoefficient : contact::kDmtCoefficient;
+  const double c = r.model == fit::Model::dmt ? contact::kDmtCoefficient
+                   : r.model == fit::Model::md && r.maugis_lambda
+                       ? contact::md_pulloff_coefficient_tabulated(*r.maugis_lambda)
+                       : contact::kJkrCoefficient;
   return contact::hamaker_from_pulloff_force(*r.pulloff_force_N, *r.radius_m, d0, c);
 }
 
@@ -180,6 +183,8 @@ void print_text(const std::vector<FitRecord>& recs, const std::vector<GroupFit>&
                r.max_indentation_m / units::nm, r.points);
     fmt::print("  residual rms {:.3g} pN, chi^2/ndf {}\n", r.residual_rms_N / 1e-12,
                r.chi2_per_ndf ? fmt::format("{:.3g}", *r.chi2_per_ndf) : std::string("- (no baseline noise)"));
+    if (r.model == fit::Model::md && r.maugis_lambda)
+      fmt::print("  Maugis parameter lambda {:.4g} of the fit\n", *r.maugis_lambda);
     if (r.tabor_parameter)
       fmt::print("  Tabor parameter {:.3g} (thesis convention, from the fitted E* and W): {}\n", *r.tabor_parameter,
                  r.regime);
