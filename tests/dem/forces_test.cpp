@@ -126,6 +126,23 @@ TEST(DemForces, DebyeLengthAndDoubleLayer) {
             f::double_layer_constant_potential_force(R, 1e-9, L, psi, psi, eps));
 }
 
+TEST(DemForces, DoubleLayerLinearSuperposition) {
+  // Hand-computed (Israelachvili eq. 14.36 with Derjaguin): kT/e = 1.380649e-23 * 298.15 /
+  // 1.602176634e-19 = 0.0256926 V; tanh(0.05 / (4 * 0.0256926)) = 0.451451;
+  // F = 64 pi 78.5 eps0 / 10 nm * 10 um * (0.0256926)^2 * 0.451451^2 * e^-1 = 6.91658e-9 N.
+  const double L = 10e-9, eps = 78.5, T = 298.15;
+  EXPECT_NEAR(f::double_layer_linear_superposition_force(R, L, L, 0.05, 0.05, eps, T), 6.91658e-9, 1e-13);
+  // Opposite signs attract: tanh(-0.03 / (4 kT/e)) = -0.283926 -> F = -4.34948e-9 N.
+  EXPECT_NEAR(f::double_layer_linear_superposition_force(R, L, L, 0.05, -0.03, eps, T), -4.34948e-9, 1e-13);
+  // Small potentials: tanh(x) -> x, the far field of the constant-potential law,
+  // 4 pi eps eps0 kappa R psi1 psi2 e^(-kappa D) (relative difference ~ x^2/3 = 1e-4 at 1 mV).
+  const double psi = 1e-3, D = 60e-9;
+  const double far = 4 * f::kPi * eps * f::kVacuumPermittivity_F_per_m / L * R * psi * psi * std::exp(-D / L);
+  EXPECT_NEAR(f::double_layer_linear_superposition_force(R, D, L, psi, psi, eps, T) / far, 1.0, 2e-4);
+  // Finite at contact (no divergence, unlike constant charge).
+  EXPECT_TRUE(std::isfinite(f::double_layer_linear_superposition_force(R, 0.0, L, 0.3, 0.3, eps, T)));
+}
+
 TEST(DemForces, CapillaryBridge) {
   // At contact: -4 pi R gamma cos(theta) = -4 pi 1e-5 0.072 = -9.0478e-6 N.
   EXPECT_NEAR(f::capillary_bridge_force(R, 0.0, 0.072, 0.0, 1e-24), -9.04779e-6, 1e-10);

@@ -207,6 +207,36 @@ TEST(Simulate, VirtualDeflectionAndThermalDrift) {
   EXPECT_NEAR(slope(r.curve.segments[1].z_m, r.curve.segments[1].deflection, 0, r.curve.segments[1].size()), -2e-3, 1e-9);
 }
 
+TEST(Simulate, DriftSettlingAndRipplePhase) {
+  auto p = thesis();
+  p.hamaker_J = 0;
+  p.start_gap_m = 100e-9;
+  p.press_travel_m = 0;
+  p.retract_beyond_m = 0;
+  // Settling A (1 - e^(-t/tau)) with t the sample time: A = 3 nm, tau = 0.05 s.
+  sim::ThermalDrift td;
+  td.settling_amplitude_m = 3e-9;
+  td.settling_time_s = 0.05;
+  std::vector<sim::Effect> e{td};
+  auto r = sim::simulate(p, e);
+  for (const auto& s : r.curve.segments)
+    for (std::size_t i = 0; i < s.size(); i += 97)
+      EXPECT_NEAR(s.deflection[i], 3e-9 * (1.0 - std::exp(-s.time_s[i] / 0.05)), 1e-14) << i;
+  // Interference ripple with a phase: 0.5 nm sin(2 pi z / 320 nm + 1 rad).
+  sim::VirtualDeflection vd;
+  vd.amplitude_m = 0.5e-9;
+  vd.period_m = 320e-9;
+  vd.phase_rad = 1.0;
+  e = {vd};
+  r = sim::simulate(p, e);
+  for (const auto& s : r.curve.segments)
+    for (std::size_t i = 0; i < s.size(); i += 97)
+      EXPECT_NEAR(s.deflection[i], 0.5e-9 * std::sin(2.0 * 3.14159265358979323846 * s.z_m[i] / 320e-9 + 1.0), 1e-14) << i;
+  td.settling_time_s = 0.0;  // refused: no settling time
+  e = {td};
+  EXPECT_THROW(sim::simulate(p, e), InvalidArgument);
+}
+
 TEST(Simulate, SeededNoise) {
   auto p = thesis();
   p.noise_m = 0.5e-9;

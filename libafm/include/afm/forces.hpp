@@ -255,6 +255,26 @@ T double_layer_constant_charge_force(const T& R_m, const T& D_m, const T& debye_
   return pre * (2.0 * psi1_V * psi2_V * x + (psi1_V * psi1_V + psi2_V * psi2_V) * x * x) / (1.0 - x * x);
 }
 
+/// Electrical double layer, sphere-plane, linear superposition approximation (weak overlap
+/// of the two Gouy-Chapman layers; Bell, Levine & McCartney, J. Colloid Interface Sci. 33
+/// (1970) 335; Israelachvili, Intermolecular and Surface Forces, 3rd ed., eq. 14.36 with the
+/// Derjaguin approximation F = 2 pi R W(D)): F = 64 pi eps eps0 kappa R (kT/e)^2
+/// tanh(e psi1 / 4kT) tanh(e psi2 / 4kT) e^(-kappa D), 1:1 electrolyte. Equals the far field of
+/// the constant-potential law for small potentials; saturates above ~100 mV and stays finite
+/// as D -> 0.
+template <class T>
+T double_layer_linear_superposition_force(const T& R_m, const T& D_m, const T& debye_length_m, const T& psi1_V,
+                                          const T& psi2_V, const T& relative_permittivity, const T& temperature_K) {
+  using std::exp;
+  using std::tanh;
+  constexpr double kB = 1.380649e-23;   // J/K (SI 2019, exact)
+  constexpr double qe = 1.602176634e-19;  // C (SI 2019, exact)
+  const T kappa = 1.0 / debye_length_m;
+  const T thermal_V = kB * temperature_K / qe;
+  const T pre = 64.0 * kPi * relative_permittivity * kVacuumPermittivity_F_per_m * kappa * R_m * thermal_V * thermal_V;
+  return pre * tanh(psi1_V / (4.0 * thermal_V)) * tanh(psi2_V / (4.0 * thermal_V)) * exp(-kappa * D_m);
+}
+
 /// Rupture distance of a liquid bridge of volume V, D_rupt = (1 + theta/2) V^(1/3)
 /// (Lian, Thornton & Adams, J. Colloid Interface Sci. 161 (1993) 138), theta in rad.
 template <class T>

@@ -47,7 +47,11 @@ struct DoubleLayer {
   std::optional<double> debye_length_m;      ///< else from ionic_strength_mol_per_L
   std::optional<double> ionic_strength_mol_per_L;
   bool constant_charge = false;              ///< false: constant potential (HHF)
+  /// Linear superposition approximation (forces::double_layer_linear_superposition_force);
+  /// overrides constant_charge.
+  bool linear_superposition = false;
   double relative_permittivity = 78.5;       ///< water at 25 C
+  double temperature_K = 298.15;             ///< of the linear superposition law (kT/e)
   /// kappa^-1 from the explicit length or from the ionic strength (0.304 nm/sqrt(I[M])).
   double debye_length() const;
 };
@@ -99,12 +103,17 @@ struct VirtualDeflection {
   double slope = 0.0;          ///< deflection per unit z (m/m)
   double amplitude_m = 0.0;    ///< interference amplitude
   double period_m = 300e-9;    ///< interference period in z (about lambda/2)
+  double phase_rad = 0.0;      ///< interference phase: amplitude sin(2 pi z / period + phase)
 };
 
 /// Thermal drift during the curve: of the deflection signal and of the sample (gap).
 struct ThermalDrift {
   double deflection_rate_m_per_s = 0.0;
   double gap_rate_m_per_s = 0.0;  ///< sample moving toward the tip positive
+  /// Exponential settling of the deflection signal: amplitude (1 - e^(-t / settling_time_s)),
+  /// t from the start of the approach (a drift that dies out after a thermal change).
+  double settling_amplitude_m = 0.0;
+  double settling_time_s = 1.0;
 };
 
 using Effect = std::variant<Asperity, DoubleLayer, Capillary, ContactCompliance, HydrodynamicDrag,

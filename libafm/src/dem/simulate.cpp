@@ -40,6 +40,9 @@ struct Model {
   struct Edl {
     double debye, psi1, psi2, eps_r;
     bool constant_charge;
+    bool linear_superposition;
+    double temperature_K;
+    double lsa_contact_N = 0.0;  // linear superposition: the force at D = 0 (its e^(-kappa D) factor is 1)
   };
   std::vector<Edl> edl;
   std::vector<Capillary> capillary;
@@ -71,7 +74,12 @@ Model resolve(const SimulationParameters& p, std::span<const Effect> effects) {
                    },
                    [&](const DoubleLayer& d) {
                      m.edl.push_back({d.debye_length(), d.tip_potential_V, d.sample_potential_V,
-                                      d.relative_permittivity, d.constant_charge});
+                                      d.relative_permittivity, d.constant_charge, d.linear_superposition,
+                                      d.temperature_K});
+                     if (d.linear_superposition)  // the tanh factors once, not at every gap
+                       m.edl.back().lsa_contact_N = forces::double_layer_linear_superposition_force(
+                           p.tip_radius_m, 0.0, d.debye_length(), d.tip_potential_V, d.sample_potential_V,
+                           d.relative_permittivity, d.temperature_K);
                    },
                    [&](const Capillary& c) { m.capillary.push_back(c); },
                    [&](const ContactCompliance& c) {
@@ -99,7 +107,8 @@ double force(const Model& m, double D) {
   for (const auto& e : m.edl) {
     // The double layer is evaluated no closer than the contact distance D0.
     const double De = std::max(D, m.d_in);
-    F += e.constant_charge
+    F += e.linear_superposition ? e.lsa_contact_N * std::exp(-De / e.debye)
+         : e.constant_charge
              ? forces::double_layer_constant_charge_force(m.R, De, e.debye, e.psi1, e.psi2, e.eps_r)
              : forces::double_layer_constant_potential_force(m.R, De, e.debye, e.psi1, e.psi2, e.eps_r);
   }
@@ -228,6 +237,8 @@ void SimulationParameters::validate(std::span<const Effect> effects) const {
                        throw InvalidArgument(fmt::format("double_layer: Debye length = {} m. Violated constraint: > 0", l));
                      if (!(d.relative_permittivity > 0.0))
                        throw InvalidArgument(fmt::format("double_layer.relative_permittivity = {}. Violated constraint: > 0", d.relative_permittivity));
+                     if (d.linear_superposition && !(d.temperature_K > 0.0 && std::isfinite(d.temperature_K)))
+                       throw InvalidArgument(fmt::format("double_layer.temperature_K = {}. Violated constraint: > 0", d.temperature_K));
                    },
                    [&](const Capillary& c) {
                      if (c.form != CapillaryForm::constant_volume &&
@@ -259,7 +270,12 @@ void SimulationParameters::validate(std::span<const Effect> effects) const {
                      if (v.amplitude_m != 0.0 && !(v.period_m > 0.0))
                        throw InvalidArgument(fmt::format("virtual_deflection.period_m = {} with amplitude_m = {}. Violated constraint: period > 0", v.period_m, v.amplitude_m));
                    },
-                   [&](const ThermalDrift&) {},
+                   [&](const ThermalDrift& t) {
+                     if (t.settling_amplitude_m != 0.0 && !(t.settling_time_s > 0.0 && std::isfinite(t.settling_time_s)))
+                       throw InvalidArgument(fmt::format("thermal_drift.settling_time_s = {} with settling_amplitude_m = {}. "
+                                                         "Violated constraint: settling time > 0",
+                                                         t.settling_time_s, t.settling_amplitude_m));
+                   },
                },
                e);
   }
@@ -446,7 +462,10 @@ SimulationResult simulate(const SimulationParameters& p, std::span<const Effect>
     double out = d + p.baseline_offset_m + m.virtual_deflection.slope * z +
                  m.drift.deflection_rate_m_per_s * t;
     if (m.virtual_deflection.amplitude_m != 0.0)
-      out += m.virtual_deflection.amplitude_m * std::sin(2.0 * forces::kPi * z / m.virtual_deflection.period_m);
+      out += m.virtual_deflection.amplitude_m *
+             std::sin(2.0 * forces::kPi * z / m.virtual_deflection.period_m + m.virtual_deflection.phase_rad);
+    if (m.drift.settling_amplitude_m != 0.0)
+      out += m.drift.settling_amplitude_m * (1.0 - std::exp(-t / m.drift.settling_time_s));
     if (p.noise_m > 0.0) out += p.noise_m * noise(rng);
     return out;
   };

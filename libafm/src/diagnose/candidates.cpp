@@ -25,19 +25,24 @@ const std::vector<CandidateDef>& candidate_defs() {
     // Fuerstenau) or constant charge, equal potentials (repulsive) or opposite ones
     // (attractive), the Debye length free (a contaminated buffer is common) or tied to the
     // stated ionic strength.
-    auto dl = [](bool charge, bool opposite, bool tied) {
+    // Linear superposition (lsa, forces::double_layer_linear_superposition_force): the
+    // weak-overlap law, one potential for both surfaces (only the product of the
+    // tanh(e psi / 4kT) factors enters), at the temperature of the base model.
+    auto dl = [](bool charge, bool opposite, bool tied, bool lsa = false) {
       std::vector<ParamDef> ps;
       if (!tied) ps.push_back({"debye_length_m", 0.3e-9, 300e-9, true, 0.3e-9});
       ps.push_back({"surface_potential_V", 1e-3, 0.3, true, 1e-3});
-      std::string form = std::string(charge ? "constant_charge" : "constant_potential") + (opposite ? "_opposite" : "") +
-                         (tied ? "_tied_debye" : "");
+      std::string form = std::string(lsa ? "linear_superposition" : charge ? "constant_charge" : "constant_potential") +
+                         (opposite ? "_opposite" : "") + (tied ? "_tied_debye" : "");
       CandidateDef c{"double_layer", ps,
-                     [charge, opposite, tied](const std::vector<double>& v, const Prepared& p) -> sim::Effect {
+                     [charge, opposite, tied, lsa](const std::vector<double>& v, const Prepared& p) -> sim::Effect {
                        sim::DoubleLayer e;
                        e.debye_length_m = tied ? p.debye_m.value_or(1e-9) : v[0];
                        e.tip_potential_V = v[tied ? 0 : 1];
                        e.sample_potential_V = opposite ? -e.tip_potential_V : e.tip_potential_V;
                        e.constant_charge = charge;
+                       e.linear_superposition = lsa;
+                       e.temperature_K = p.temperature_K;
                        return e;
                      },
                      true, false, form, nullptr};
@@ -47,6 +52,8 @@ const std::vector<CandidateDef>& candidate_defs() {
     for (bool tied : {false, true})
       for (bool charge : {false, true}) d.push_back(dl(charge, false, tied));
     d.push_back(dl(false, true, false));
+    for (bool tied : {false, true})
+      for (bool opposite : {false, true}) d.push_back(dl(false, opposite, tied, true));
     // Capillary: constant-volume bridge, constant Kelvin radius from the stated humidity
     // (the contact angle free), empirical linear or exponential decay (amplitude free).
     d.push_back({"capillary",
@@ -122,6 +129,21 @@ const std::vector<CandidateDef>& candidate_defs() {
                    return h;
                  },
                  true, false, "body_and_offset_wall", nullptr});
+    // The tip (or colloidal probe) alone: Stokes far field and its own Reynolds wall term
+    // with the gap offset by h, b = 6 pi eta R (1 + R / (D + h)) (the "shifted plane" of a
+    // rough or slipping surface; Vinogradova & Yakubov, Langmuir 19 (2003) 1227). For a
+    // colloidal probe the sphere's drag is the whole effect: c = 1 is then the truth, at
+    // the bound of the forms above. h at its upper bound is no wall term (no effect).
+    d.push_back({"hydrodynamic_drag",
+                 {{"wall_offset_m", 0.1e-9, 10e-6, true, 10e-6}},
+                 [](const std::vector<double>& v, const Prepared& p) -> sim::Effect {
+                   sim::HydrodynamicDrag h;
+                   h.drag_coefficient = 1.0;
+                   h.wall_radius_m = p.base.tip_radius_m;
+                   h.wall_offset_m = v[0];
+                   return h;
+                 },
+                 true, false, "sphere_offset_wall", nullptr});
     d.push_back({"virtual_deflection",
                  {{"slope", -0.05, 0.05, false, 0.0}},
                  [](const std::vector<double>& v, const Prepared&) -> sim::Effect {
@@ -130,6 +152,32 @@ const std::vector<CandidateDef>& candidate_defs() {
                    return e;
                  },
                  false, false, "linear", nullptr});
+    // Optical interference of the laser reflected by the sample with the one reflected by
+    // the lever (Jaschke & Butt, Rev. Sci. Instrum. 66 (1995) 1258): a sinusoid in z of
+    // period about half the laser wavelength (red 635-670 nm, infrared 830-860 nm, blue
+    // 405 nm: 150-600 nm covers them), alone or on a linear slope.
+    for (const bool with_slope : {false, true}) {
+      std::vector<ParamDef> ps;
+      if (with_slope) ps.push_back({"slope", -0.05, 0.05, false, 0.0});
+      // Amplitude up to 5 nm of deflection: a larger sinusoid is not a ripple to fit but a
+      // misaligned laser (an assumption of this form; larger fits stay unresolved).
+      ps.push_back({"ripple_amplitude_m", 0.01e-9, 5e-9, true, 0.01e-9});
+      ps.push_back({"ripple_period_m", 150e-9, 600e-9, true, 150e-9});
+      // Two turns, so a phase near +-pi is not at a bound; none = the lower bound (a phase
+      // has no no-effect value; the amplitude carries it).
+      ps.push_back({"ripple_phase_rad", -6.283185307179586, 6.283185307179586, false, -6.283185307179586});
+      d.push_back({"virtual_deflection", ps,
+                   [with_slope](const std::vector<double>& v, const Prepared&) -> sim::Effect {
+                     sim::VirtualDeflection e;
+                     const std::size_t o = with_slope ? 1 : 0;
+                     if (with_slope) e.slope = v[0];
+                     e.amplitude_m = v[o];
+                     e.period_m = v[o + 1];
+                     e.phase_rad = v[o + 2];
+                     return e;
+                   },
+                   false, false, with_slope ? "linear_and_ripple" : "ripple", nullptr});
+    }
     d.push_back({"thermal_drift",
                  {{"deflection_rate_m_per_s", -50e-9, 50e-9, false, 0.0}},
                  [](const std::vector<double>& v, const Prepared&) -> sim::Effect {
@@ -138,6 +186,18 @@ const std::vector<CandidateDef>& candidate_defs() {
                    return t;
                  },
                  false, false, "constant_rate", nullptr});
+    // Exponential settling after a thermal change (the drift dies out with time constant
+    // tau): amplitude (1 - e^(-t/tau)), t from the first sample. tau at its upper bound is
+    // a constant rate (not this form), at its lower bound a step (an offset).
+    d.push_back({"thermal_drift",
+                 {{"settling_amplitude_m", -20e-9, 20e-9, false, 0.0}, {"settling_time_s", 1e-3, 1e3, true, 1e3}},
+                 [](const std::vector<double>& v, const Prepared&) -> sim::Effect {
+                   sim::ThermalDrift t;
+                   t.settling_amplitude_m = v[0];
+                   t.settling_time_s = v[1];
+                   return t;
+                 },
+                 false, false, "exponential_settling", nullptr});
     return d;
   }();
   return defs;

@@ -114,6 +114,9 @@ StageSetup map_effects(const sim::SimulationParameters& sp, const std::vector<si
       f.relative_permittivity = dl->relative_permittivity;
       f.constant_charge = dl->constant_charge;
       s.tip_wall.extras.push_back(f);
+      if (dl->linear_superposition)
+        s.unmapped.push_back("double_layer in the linear superposition form: the DEM has the constant-potential and "
+                             "constant-charge laws only (constant potential used)");
       if (sp.cutoff_distance_m != forces::kDefaultCutoff_m)
         s.unmapped.push_back(fmt::format(
             "double_layer: the DEM evaluates it no closer than {:.4g} m, the quasi-static model no closer than D0 = "

@@ -200,18 +200,7 @@ Result diagnose(std::span<const ForceCurve> measured, const Options& options) {
   double current_rss = ev.rss(model);
   Gap current_gap = res.initial;
   res.measured.meta = measured.front().meta;
-  {
-    const Prepared& p = curves.front();
-    Segment a, r;
-    a.kind = SegmentKind::approach;
-    r.kind = SegmentKind::retract;
-    for (std::size_t i = 0; i < p.z.size(); ++i) {
-      Segment& s = i < p.n_app ? a : r;
-      s.z_m.push_back(p.z[i]);
-      s.deflection.push_back(p.d[i]);
-    }
-    res.measured.segments = {a, r};
-  }
+  res.measured.segments = segments_on_grid(curves.front(), curves.front().d);
 
   std::vector<const CandidateDef*> remaining = cands;
   for (std::size_t step = 0; step < options.max_steps && !remaining.empty(); ++step) {
@@ -238,7 +227,8 @@ Result diagnose(std::span<const ForceCurve> measured, const Options& options) {
         continue;
       }
       trial.terms.back().u = best_u;
-      FitOutcome fit = fit_model(ev, trial, options.max_evaluations * np);
+      // Without the Nelder-Mead restart: the trials only rank the forms; the winner gets it below.
+      FitOutcome fit = fit_model(ev, trial, options.max_evaluations * np, false);
       // The candidate's own share of the gain: its fit refines the earlier terms too, and
       // that refit alone (the candidate dropped again) may lower the RSS; the BIC is
       // compared with the better of the current model and that refit, so a candidate
@@ -257,9 +247,12 @@ Result diagnose(std::span<const ForceCurve> measured, const Options& options) {
       const Gap g = gap_of(ev, fit.model);
       t.delta_bic = dbic;
       t.region_rms_after_nN = g.region_rms_nN[static_cast<std::size_t>(where)];
-      const bool shrinks = t.region_rms_after_nN < 0.95 * where_rms;
+      // ... and the gap over the whole curve must not grow: an effect that lowers the
+      // (prewhitened) RSS while the force gap rises explains nothing (a ripple fitted to the
+      // numerical residue of a noise-free curve, AR(1) phi 0.98, did).
+      const bool shrinks = t.region_rms_after_nN < 0.95 * where_rms && g.rms_nN <= current_gap.rms_nN;
       if (!(dbic < -options.min_delta_bic)) t.reason = fmt::format("BIC lowered by {:.1f}, not by more than {:.0f}", -dbic, options.min_delta_bic);
-      else if (!shrinks) t.reason = fmt::format("does not shrink the residual in {}", to_string(where));
+      else if (!shrinks) t.reason = fmt::format("does not shrink the residual in {} (or the whole gap grows)", to_string(where));
       else t.reason = "passes";
       const ParamDef* bound = at_bound_parameter(fit.model.terms.back());
       if (bound != nullptr) {
@@ -285,6 +278,15 @@ Result diagnose(std::span<const ForceCurve> measured, const Options& options) {
       }
     res.trials.push_back(trials);
     if (best_def == nullptr) break;
+    // The winner's fit, continued with the restart (smaller steps) that the trials skip.
+    {
+      const FitOutcome f = fit_model(ev, best_fit.model, options.max_evaluations * best_def->params.size());
+      if (f.rss < best_fit.rss) {
+        best_dbic += bic(f.rss, n, free_parameters(f.model, nc)) - bic(best_fit.rss, n, free_parameters(best_fit.model, nc));
+        best_fit.model = f.model;
+        best_fit.rss = f.rss;
+      }
+    }
     // Backfitting (Hastie & Tibshirani 1990 ch. 4): an earlier effect, fitted before this
     // one was in the model, may sit in a basin where it mimicked this one (a long-range
     // double layer standing in for a baseline slope), which NM from there does not leave;

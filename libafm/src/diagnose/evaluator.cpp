@@ -46,31 +46,68 @@ Evaluator::Run Evaluator::simulate(const Model& m, std::size_t c) const {
   Run run;
   std::vector<sim::Effect> physical;
   for (const auto& e : all_effects_of(m, p)) {
-    if (const auto* v = std::get_if<sim::VirtualDeflection>(&e); v != nullptr && v->amplitude_m == 0.0)
+    if (const auto* v = std::get_if<sim::VirtualDeflection>(&e)) {
       run.slope += v->slope;
-    else if (const auto* t = std::get_if<sim::ThermalDrift>(&e); t != nullptr && t->gap_rate_m_per_s == 0.0)
+      if (v->amplitude_m != 0.0) {
+        run.ripple_m = v->amplitude_m;
+        run.ripple_period_m = v->period_m;
+        run.ripple_phase_rad = v->phase_rad;
+      }
+    } else if (const auto* t = std::get_if<sim::ThermalDrift>(&e); t != nullptr && t->gap_rate_m_per_s == 0.0) {
       run.rate_m_per_s += t->deflection_rate_m_per_s;
-    else
+      if (t->settling_amplitude_m != 0.0) {
+        run.settling_m = t->settling_amplitude_m;
+        run.settling_time_s = t->settling_time_s;
+      }
+    } else {
       physical.push_back(e);
+    }
+  }
+  // The key of the physical part: the Hamaker constant and the terms that are simulated.
+  std::vector<std::pair<const CandidateDef*, std::vector<double>>> key;
+  for (const auto& term : m.terms)
+    if (term.def->name != "virtual_deflection" && term.def->name != "thermal_drift") key.emplace_back(term.def, term.u);
+  const double log10_hamaker = m.fit_hamaker ? m.log10_hamaker : 0.0;
+  if (cache.size() != curves->size()) cache.assign(curves->size(), Cached{});
+  Cached& hit = cache[c];
+  if (hit.valid && hit.log10_hamaker == log10_hamaker && hit.terms == key) {
+    static_cast<sim::SimulationResult&>(run) = hit.result;
+    return run;
   }
   // The simulator picks a retract long enough for its own pull-off (so a model that
   // adheres longer than the measurement still separates); it goes at least as far back
   // as the measurement (base.min_retract_beyond_m), in one simulation.
   ++*simulations;
-  static_cast<sim::SimulationResult&>(run) = sim::simulate(sp, physical);
+  hit.valid = false;
+  hit.result = sim::simulate(sp, physical);
+  hit.valid = true;
+  hit.log10_hamaker = log10_hamaker;
+  hit.terms = std::move(key);
+  static_cast<sim::SimulationResult&>(run) = hit.result;
   return run;
 }
 
 // Model deflection and slope at measured z (model frame z - shift).
-void Evaluator::sample(const Segment& s, double z, bool ascending, double& value, double& slope) {
+// `hint` (optional): the index found for the previous, neighbouring sample. The measured
+// samples run along the model's z, so the partition point is mostly the hint or the one
+// after it; only otherwise is it searched (the same index as the search: it is unique).
+void Evaluator::sample(const Segment& s, double z, bool ascending, double& value, double& slope, std::size_t* hint) {
   const auto& zs = s.z_m;
   const std::size_t n = zs.size();
+  // The first j with zs[j] past z (upper bound in the segment's direction).
+  auto past = [&](std::size_t j) { return ascending ? zs[j] > z : z > zs[j]; };
+  auto is_partition = [&](std::size_t j) { return j <= n && (j == 0 || !past(j - 1)) && (j == n || past(j)); };
   std::size_t j;
-  if (ascending) {
+  if (hint != nullptr && is_partition(*hint)) {
+    j = *hint;
+  } else if (hint != nullptr && is_partition(*hint + 1)) {
+    j = *hint + 1;
+  } else if (ascending) {
     j = static_cast<std::size_t>(std::upper_bound(zs.begin(), zs.end(), z) - zs.begin());
   } else {
     j = static_cast<std::size_t>(std::upper_bound(zs.begin(), zs.end(), z, std::greater<double>()) - zs.begin());
   }
+  if (hint != nullptr) *hint = j;
   if (j == 0 || j >= n) {
     value = j == 0 ? s.deflection.front() : s.deflection.back();
     slope = 0.0;
@@ -89,8 +126,11 @@ std::array<double, 2> Evaluator::align(std::size_t c, const Run& r) const {
   const Segment* app = r.curve.find(SegmentKind::approach);
   const Segment* ret = r.curve.find(SegmentKind::retract);
   double shift = p.shift0_m, offset = 0.0;
+  std::vector<double> art(p.z.size());  // the artefacts do not depend on the shift
+  for (std::size_t i = 0; i < p.z.size(); ++i) art[i] = r.artefact(p, i);
   for (int it = 0; it < 8; ++it) {
     double a11 = 0, a12 = 0, a22 = 0, b1 = 0, b2 = 0;
+    std::size_t hint_app = 0, hint_ret = 0;
     for (std::size_t i = 0; i < p.z.size(); ++i) {
       const Region reg = p.region[i];
       if (reg != Region::approach_far && reg != Region::contact &&
@@ -98,9 +138,9 @@ std::array<double, 2> Evaluator::align(std::size_t c, const Run& r) const {
         continue;
       const bool approach = i < p.n_app;
       double v, g;
-      sample(approach ? *app : *ret, p.z[i] - shift, approach, v, g);
+      sample(approach ? *app : *ret, p.z[i] - shift, approach, v, g, approach ? &hint_app : &hint_ret);
       if (std::fabs(g) > 3.0) continue;  // a jump of the model: not a slope
-      const double res = p.d[i] - (v + offset + r.artefact(p, i));
+      const double res = p.d[i] - (v + offset + art[i]);
       // d res / d shift = g, d res / d offset = -1
       a11 += g * g;
       a12 += -g;
@@ -140,10 +180,11 @@ std::vector<double> Evaluator::model_on_grid(std::size_t c, const Run& r, std::a
   const Segment* ret = r.curve.find(SegmentKind::retract);
   std::vector<double> out(p.z.size());
   if (usable != nullptr) usable->assign(p.z.size(), 1);
+  std::size_t hint_app = 0, hint_ret = 0;
   for (std::size_t i = 0; i < p.z.size(); ++i) {
     const bool approach = i < p.n_app;
     double v, g;
-    sample(approach ? *app : *ret, p.z[i] - al[0], approach, v, g);
+    sample(approach ? *app : *ret, p.z[i] - al[0], approach, v, g, approach ? &hint_app : &hint_ret);
     out[i] = v + al[1] + r.artefact(p, i);
     // Straddling a jump of the model (slope steeper than any branch) or of the data.
     if (usable != nullptr && (std::fabs(g) > 3.0 || p.at_jump[i])) (*usable)[i] = 0;
@@ -187,6 +228,18 @@ std::size_t total_points(const std::vector<Prepared>& curves) {
 }
 
 // ---------------------------------------------------------------- gaps
+std::vector<Segment> segments_on_grid(const Prepared& p, const std::vector<double>& deflection) {
+  Segment a, r;
+  a.kind = SegmentKind::approach;
+  r.kind = SegmentKind::retract;
+  for (std::size_t i = 0; i < p.z.size(); ++i) {
+    Segment& s = i < p.n_app ? a : r;
+    s.z_m.push_back(p.z[i]);
+    s.deflection.push_back(deflection[i]);
+  }
+  return {a, r};
+}
+
 Gap gap_of(const Evaluator& ev, const Model& m, std::vector<ForceCurve>* model_curves) {
   Gap g;
   std::array<double, kRegionCount> ss{};
@@ -212,15 +265,7 @@ Gap gap_of(const Evaluator& ev, const Model& m, std::vector<ForceCurve>* model_c
       ForceCurve mc;
       mc.meta = p.src->meta;
       mc.meta.source_file = "model";
-      Segment a, rt;
-      a.kind = SegmentKind::approach;
-      rt.kind = SegmentKind::retract;
-      for (std::size_t i = 0; i < p.z.size(); ++i) {
-        Segment& s = i < p.n_app ? a : rt;
-        s.z_m.push_back(p.z[i]);
-        s.deflection.push_back(md[i]);
-      }
-      mc.segments = {a, rt};
+      mc.segments = segments_on_grid(p, md);
       model_curves->push_back(std::move(mc));
     }
   }

@@ -165,7 +165,10 @@ std::pair<std::vector<double>, double> nelder_mead(const std::function<double(co
     std::iota(order.begin(), order.end(), 0);
     std::sort(order.begin(), order.end(), [&](std::size_t a, std::size_t b) { return val[a] < val[b]; });
     const std::size_t best = order.front(), worst = order.back(), second = order[n - 1];
-    if (std::fabs(val[worst] - val[best]) <= 1e-9 * std::max(1.0, std::fabs(val[best]))) break;
+    // Converged when the simplex spans less than 1e-3 in RSS (units of the noise variance,
+    // i.e. in -2 ln likelihood): far below what the BIC (threshold 10) or a 95 % interval
+    // (3.84) resolves.
+    if (std::fabs(val[worst] - val[best]) <= std::max(1e-3, 1e-9 * std::fabs(val[best]))) break;
     std::vector<double> c(n, 0.0);
     for (std::size_t i = 0; i <= n; ++i)
       if (i != worst)
@@ -212,7 +215,7 @@ std::pair<std::vector<double>, double> nelder_mead(const std::function<double(co
 
 // Derivative-free fit of every free parameter of `m` (bounds from the definitions), then
 // a Levenberg-Marquardt polish with covariance when `polish`.
-FitOutcome fit_model(const Evaluator& ev, const Model& m, std::size_t max_evals) {
+FitOutcome fit_model(const Evaluator& ev, const Model& m, std::size_t max_evals, bool restart) {
   std::vector<double> x = Packing::pack(m), lo(x.size()), hi(x.size()), step(x.size());
   std::size_t i = 0;
   if (m.fit_hamaker) {
@@ -237,11 +240,13 @@ FitOutcome fit_model(const Evaluator& ev, const Model& m, std::size_t max_evals)
   };
   auto [best, rss] = nelder_mead(f, x, step, lo, hi, max_evals);
   // One restart from the best point with smaller steps (Nelder-Mead can stall).
-  for (auto& st : step) st *= 0.25;
-  auto [best2, rss2] = nelder_mead(f, best, step, lo, hi, max_evals / 2);
-  if (rss2 < rss) {
-    best = best2;
-    rss = rss2;
+  if (restart) {
+    for (auto& st : step) st *= 0.25;
+    auto [best2, rss2] = nelder_mead(f, best, step, lo, hi, max_evals / 2);
+    if (rss2 < rss) {
+      best = best2;
+      rss = rss2;
+    }
   }
   FitOutcome out;
   out.model = m;

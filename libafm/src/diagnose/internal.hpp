@@ -70,6 +70,7 @@ struct Prepared {
   std::optional<double> base_e_star;
   std::optional<double> debye_m;
   std::optional<double> kelvin_radius_m;
+  double temperature_K = 298.15;   // of the base model (the double layer's kT/e)
   std::vector<Assumption> assumptions;
 };
 
@@ -141,12 +142,33 @@ struct Evaluator {
   struct Run : sim::SimulationResult {
     double slope = 0.0;         // virtual deflection, per measured z
     double rate_m_per_s = 0.0;  // deflection drift, per measured time
-    double artefact(const Prepared& p, std::size_t i) const { return slope * p.z[i] + rate_m_per_s * p.t[i]; }
+    // Interference ripple (amplitude sin(2 pi z / period + phase), measured z) and drift
+    // settling (amplitude (1 - e^(-t/tau)), t from the first measured sample).
+    double ripple_m = 0.0, ripple_period_m = 1.0, ripple_phase_rad = 0.0;
+    double settling_m = 0.0, settling_time_s = 1.0;
+    double artefact(const Prepared& p, std::size_t i) const {
+      double a = slope * p.z[i] + rate_m_per_s * p.t[i];
+      if (ripple_m != 0.0) a += ripple_m * std::sin(2.0 * 3.14159265358979323846 * p.z[i] / ripple_period_m + ripple_phase_rad);
+      if (settling_m != 0.0) a += settling_m * (1.0 - std::exp(-(p.t[i] - p.t.front()) / settling_time_s));
+      return a;
+    }
   };
+  // The last simulation of each curve and what it was made of (the Hamaker constant and
+  // the physical terms): a model that differs from it only in its measurement artefacts
+  // (slope, drift, ripple, settling: added on the measured grid) reuses it. The simulator
+  // is deterministic, so a reuse gives the same curve.
+  struct Cached {
+    bool valid = false;
+    double log10_hamaker = 0.0;
+    std::vector<std::pair<const CandidateDef*, std::vector<double>>> terms;
+    sim::SimulationResult result;
+  };
+  mutable std::vector<Cached> cache{};
 
   Run simulate(const Model& m, std::size_t c) const;
   // Model deflection and slope at measured z (model frame z - shift).
-  static void sample(const Segment& s, double z, bool ascending, double& value, double& slope);
+  static void sample(const Segment& s, double z, bool ascending, double& value, double& slope,
+                     std::size_t* hint = nullptr);
   // Aligns the model to curve c: piezo shift and deflection offset (evaluator.cpp).
   std::array<double, 2> align(std::size_t c, const Run& r) const;
   // Model deflection at the measured samples (metres), aligned.
@@ -158,6 +180,8 @@ struct Evaluator {
 };
 
 std::size_t total_points(const std::vector<Prepared>& curves);
+// Approach and retract segments of curve p with the given deflection on its measured grid.
+std::vector<Segment> segments_on_grid(const Prepared& p, const std::vector<double>& deflection);
 Gap gap_of(const Evaluator& ev, const Model& m, std::vector<ForceCurve>* model_curves = nullptr);
 // Region whose squared residual in excess of the noise contributes most.
 Region worst_region(const Gap& g, double noise_nN);
@@ -178,8 +202,9 @@ struct FitOutcome {
 
 // Levenberg-Marquardt polish (Ceres) of every free parameter of `start`, with covariance.
 FitOutcome refine(const Evaluator& ev, const Model& start, int max_iterations);
-// Derivative-free (bounded Nelder-Mead) fit of every free parameter of `m`.
-FitOutcome fit_model(const Evaluator& ev, const Model& m, std::size_t max_evals);
+// Derivative-free (bounded Nelder-Mead) fit of every free parameter of `m`; with `restart`,
+// a second Nelder-Mead from the best point with smaller steps (half the evaluations).
+FitOutcome fit_model(const Evaluator& ev, const Model& m, std::size_t max_evals, bool restart = true);
 // 95 % profile interval of packed coordinate k, the others held at the optimum.
 std::pair<double, double> profile_interval(const Evaluator& ev, const Model& m, std::size_t k, double rss_min,
                                            double lo_bound, double hi_bound, std::size_t n);

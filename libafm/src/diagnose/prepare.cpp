@@ -125,6 +125,7 @@ void add_base_model(const ForceCurve& c, const Options& o, Prepared& p) {
     }
   }
   add("temperature", fmt::format("{:.5g} K", temperature), temperature, t_source);
+  p.temperature_K = temperature;
 
   // Contact.
   if (o.rigid_contact || !m.youngs_modulus_Pa) {
