@@ -79,10 +79,17 @@ struct Capillary {
   double rupture_distance() const;
 };
 
-/// Elastic tip-sample contact (Hertz; with the vdW plateau this is DMT), replacing the
-/// default contact stiffness.
+/// Contact law of the elastic contact: DMT (Hertz inside the contact, the vdW plateau
+/// outside) or JKR (contact::jkr_force inside, with the work of adhesion
+/// W = A / (12 pi D0^2) of the Hamaker constant; the neck holds on the retract down to the
+/// least JKR depth, then the tip jumps to the vdW law outside).
+enum class ContactLaw { dmt, jkr };
+const char* to_string(ContactLaw l);  ///< "dmt", "jkr"
+
+/// Elastic tip-sample contact, replacing the default contact stiffness.
 struct ContactCompliance {
   double reduced_modulus_Pa = 1e9;  ///< E*, e.g. forces::effective_modulus(E1, nu1, E2, nu2)
+  ContactLaw law = ContactLaw::dmt;
 };
 
 /// Hydrodynamic drag on the tip: b = 6 pi eta R (c + R/D) times the tip speed.

@@ -9,6 +9,7 @@
 
 #include <fmt/format.h>
 
+#include "afm/contact.hpp"
 #include "afm/error.hpp"
 
 namespace afm::sim {
@@ -37,6 +38,11 @@ struct Model {
   double contact_k = 0;
   bool hertz = false;
   double e_star = 0;
+  // JKR contact (ContactLaw::jkr): work of adhesion W = A / (12 pi D0^2) and the least JKR
+  // depth (negative: the neck the retract holds before the jump; contact::jkr_depth at
+  // contact::jkr_min_depth_radius).
+  bool jkr = false;
+  double jkr_w = 0, jkr_min_depth = 0;
   struct Edl {
     double debye, psi1, psi2, eps_r;
     bool constant_charge;
@@ -86,6 +92,7 @@ Model resolve(const SimulationParameters& p, std::span<const Effect> effects) {
                      m.hertz = true;
                      m.rigid = false;
                      m.e_star = c.reduced_modulus_Pa;
+                     m.jkr = c.law == ContactLaw::jkr;
                    },
                    [&](const HydrodynamicDrag& d) {
                      m.drag = true;
@@ -96,12 +103,21 @@ Model resolve(const SimulationParameters& p, std::span<const Effect> effects) {
                },
                e);
   }
+  if (m.jkr) {
+    m.jkr_w = forces::work_of_adhesion(m.hamaker, m.d_in);
+    m.jkr_min_depth = contact::jkr_depth(m.e_star, m.R, m.jkr_w, contact::jkr_min_depth_radius(m.e_star, m.R, m.jkr_w));
+  }
   return m;
 }
 
-double force(const Model& m, double D) {
-  double F = forces::mfix_vdw_sphere_wall_force(m.hamaker, m.vdw_radius, D, m.d_in, m.d_out, m.asperity);
-  if (D < 0.0 && !m.rigid) {
+// The tip-sample force at gap D (overlap D < 0). `retract`: the JKR neck (contact while
+// the depth -D is above the least JKR depth) exists on the retract only; the approach makes
+// contact at D = 0 (Johnson, Kendall & Roberts 1971; the hysteresis of Johnson 1985 ch. 5.5).
+double force(const Model& m, double D, bool retract = false) {
+  const bool jkr_contact = m.jkr && (D < 0.0 || (retract && -D >= m.jkr_min_depth));
+  double F = jkr_contact ? contact::jkr_force(m.e_star, m.R, m.jkr_w, -D)
+                         : forces::mfix_vdw_sphere_wall_force(m.hamaker, m.vdw_radius, D, m.d_in, m.d_out, m.asperity);
+  if (D < 0.0 && !m.rigid && !jkr_contact) {
     F += m.hertz ? forces::hertz_force(m.e_star, m.R, -D) : m.contact_k * (-D);
   }
   for (const auto& e : m.edl) {
@@ -130,6 +146,7 @@ double force(const Model& m, double D) {
 /// Most attractive force over non-overlapping gaps (for the automatic retract range).
 double max_attraction(const Model& m) {
   double fmin = std::min(0.0, force(m, 0.0));
+  if (m.jkr) fmin = std::min(fmin, force(m, -m.jkr_min_depth, true));
   const double lo = m.d_in * 0.5, hi = std::max(std::min(m.d_out, 1e-5), m.d_in * 2);
   const int n = 400;
   for (int i = 0; i <= n; ++i) {
@@ -153,6 +170,8 @@ double DoubleLayer::debye_length() const {
   if (ionic_strength_mol_per_L) return forces::debye_length_m(*ionic_strength_mol_per_L);
   throw InvalidArgument("DoubleLayer: give debye_length_m or ionic_strength_mol_per_L");
 }
+
+const char* to_string(ContactLaw l) { return l == ContactLaw::jkr ? "jkr" : "dmt"; }
 
 const char* to_string(CapillaryForm f) {
   switch (f) {
@@ -302,6 +321,7 @@ SimulationResult simulate(const SimulationParameters& p, std::span<const Effect>
   } else {
     double rupture = 0;
     for (const auto& c : m.capillary) rupture = std::max(rupture, c.rupture_distance());
+    if (m.jkr) rupture = std::max(rupture, -m.jkr_min_depth);  // the JKR neck
     beyond = std::max(1.3 * max_attraction(m) / m.k_eff + 5e-9 + rupture, p.min_retract_beyond_m);
   }
   const double z_min = -beyond;
@@ -342,12 +362,13 @@ SimulationResult simulate(const SimulationParameters& p, std::span<const Effect>
   // sample under a sharp tip (15 MPa, R = 25 nm: 39 nm of indentation) to a hard wall.
   const double D_floor = m.rigid ? 0.0 : -(0.5 * m.R + p.press_travel_m + 1.3 * max_attraction(m) / m.k_eff);
 
+  bool retracting = false;
   auto solve = [&](double z, double t) -> double {
     const double D_free = p.start_gap_m - z + m.drift.gap_rate_m_per_s * t;
     const double dt = t - t_prev;
     auto g = [&](double D) {
       ++evals;
-      double G = k * (D - D_free) - force(m, D);
+      double G = k * (D - D_free) - force(m, D, retracting);
       if (m.drag && dt > 0.0) {
         const auto& dp = m.drag_params;
         const double b =
@@ -432,6 +453,7 @@ SimulationResult simulate(const SimulationParameters& p, std::span<const Effect>
     D_prev = D;
     t_prev = app.time_s[i];
   }
+  retracting = true;
   for (std::size_t i = 0; i < n_ret; ++i) {
     const double D = solve(ret.z_m[i], ret.time_s[i]);
     const double D_free = p.start_gap_m - ret.z_m[i] + m.drift.gap_rate_m_per_s * ret.time_s[i];

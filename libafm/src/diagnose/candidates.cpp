@@ -88,14 +88,19 @@ const std::vector<CandidateDef>& candidate_defs() {
                      return c;
                    },
                    false, true, expo ? "exponential" : "linear", nullptr});
-    d.push_back({"contact_compliance",
-                 {{"reduced_modulus_Pa", 1e5, 1e12, true, 1e12}},
-                 [](const std::vector<double>& v, const Prepared&) -> sim::Effect {
-                   sim::ContactCompliance c;
-                   c.reduced_modulus_Pa = v[0];
-                   return c;
-                 },
-                 false, false, "hertz_dmt", nullptr});
+    // Elastic contact of a free E*: DMT (Hertz inside, vdW outside; Derjaguin, Muller &
+    // Toporov 1975) or JKR (Johnson, Kendall & Roberts 1971; contact::jkr_force, the neck
+    // held on the retract), the two limits of the Tabor parameter, competing by BIC.
+    for (const sim::ContactLaw law : {sim::ContactLaw::dmt, sim::ContactLaw::jkr})
+      d.push_back({"contact_compliance",
+                   {{"reduced_modulus_Pa", 1e5, 1e12, true, 1e12}},
+                   [law](const std::vector<double>& v, const Prepared&) -> sim::Effect {
+                     sim::ContactCompliance c;
+                     c.reduced_modulus_Pa = v[0];
+                     c.law = law;
+                     return c;
+                   },
+                   false, false, law == sim::ContactLaw::dmt ? "hertz_dmt" : "jkr", nullptr});
     d.push_back({"hydrodynamic_drag",
                  {{"drag_coefficient", 1.0, 1e7, true, 1.0}},
                  [](const std::vector<double>& v, const Prepared&) -> sim::Effect {

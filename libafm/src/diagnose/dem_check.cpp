@@ -130,6 +130,9 @@ StageSetup map_effects(const sim::SimulationParameters& sp, const std::vector<si
                                          sim::to_string(c->form)));
     } else if (const auto* cc = std::get_if<sim::ContactCompliance>(&e)) {
       s.tip_wall.normal = dem::HertzNormal{cc->reduced_modulus_Pa, kTipWallRestitution};
+      if (cc->law == sim::ContactLaw::jkr)
+        s.unmapped.push_back("contact_compliance in the JKR law: the DEM has the Hertz contact with the vdW "
+                             "cohesion (DMT) only (DMT used)");
       // The DEM's time-step check skips Hertz contacts: resolve the Hertz stiffness at
       // the largest load (the press plus the adhesion).
       const double F = k * sp.press_travel_m - sim::surface_force(sp, effects, 0.0);

@@ -87,6 +87,17 @@ FarNoise far_field_noise(const Prepared& p) {
 constexpr double kDefaultPoisson = 0.3;          // most solids 0.2-0.35
 constexpr double kDefaultTemperature_K = 298.15;  // 25 C
 
+// The contact law of the base model for the regime the Tabor parameter picks. In the
+// Maugis-Dugdale band the simulator has no MD law: the limit whose pull-off coefficient
+// (DMT 2, JKR 1.5) is nearer MD's at the Maugis parameter lambda
+// (contact::md_pulloff_coefficient, Maugis 1992).
+sim::ContactLaw base_contact_law(contact::Regime regime, double maugis_lambda) {
+  if (regime == contact::Regime::dmt) return sim::ContactLaw::dmt;
+  if (regime == contact::Regime::jkr) return sim::ContactLaw::jkr;
+  const double c = contact::md_pulloff_coefficient(maugis_lambda);
+  return std::abs(c - 2.0) <= std::abs(c - 1.5) ? sim::ContactLaw::dmt : sim::ContactLaw::jkr;
+}
+
 // The base model beyond k, R, A, D0 and the speed (set in prepare): everything else the
 // metadata says. The elastic contact of the stated moduli, E* = 1/((1-nu1^2)/E1 +
 // (1-nu2^2)/E2) (forces::effective_modulus), with the contact model that the Tabor
@@ -148,14 +159,18 @@ void add_base_model(const ForceCurve& c, const Options& o, Prepared& p) {
                                                contact::TaborConvention::thesis);
     const contact::Regime regime = contact::regime_thesis_rule(mu);
     add("tabor_parameter", fmt::format("{:.3g}", mu), mu, "from hamaker, tip_radius, E*, D0 (thesis convention, as afm tabor)");
-    std::string model = regime == contact::Regime::dmt
-                            ? "DMT (Hertz + vdW outside the contact)"
-                            : fmt::format("DMT (Hertz + vdW) in place of {}: the quasi-static simulator has no {} contact law",
-                                          contact::to_string(regime), contact::to_string(regime));
-    add("contact_model", model, std::numeric_limits<double>::quiet_NaN(),
-        fmt::format("Tabor parameter {:.3g}: mu < 1 DMT, > 5 JKR, MD between", mu));
     sim::ContactCompliance cc;
     cc.reduced_modulus_Pa = e_star;
+    cc.law = base_contact_law(regime, contact::maugis_parameter(b.hamaker_J, b.tip_radius_m, e_star, b.cutoff_distance_m));
+    const char* law = cc.law == sim::ContactLaw::jkr ? "JKR (contact::jkr_force; vdW outside the contact)"
+                                                     : "DMT (Hertz + vdW outside the contact)";
+    const std::string model = regime == contact::Regime::maugis_dugdale
+                                  ? fmt::format("{} in place of MD: the limit whose pull-off coefficient is nearer "
+                                                "Maugis-Dugdale's at this Maugis parameter (the simulator has no MD law)",
+                                                law)
+                                  : std::string(law);
+    add("contact_model", model, std::numeric_limits<double>::quiet_NaN(),
+        fmt::format("Tabor parameter {:.3g}: mu < 1 DMT, > 5 JKR, MD between", mu));
     p.base_effects.push_back(cc);
     p.base_e_star = e_star;
   }
