@@ -167,6 +167,43 @@ TEST(Simulate, ContactComplianceLowersContactSlope) {
   EXPECT_NEAR(s / (kh / (k + kh)), 1.0, 0.01);
 }
 
+// JKR contact (Johnson, Kendall & Roberts 1971) on a soft sample: under a soft lever the
+// tip separates at the JKR adhesion force 1.5 pi R W (DMT: 2 pi R W), W = A / (12 pi D0^2);
+// the neck holds the retract in contact beyond the approach's contact point (negative
+// depth down to the least JKR depth, a^3 = pi W R^2 / (8 E*)).
+TEST(Simulate, JkrContactPullsOffAtThreeQuartersOfDmt) {
+  SimulationParameters p;
+  p.tip_radius_m = 1e-6;
+  p.hamaker_J = 1e-19;
+  p.spring_constant_N_per_m = 0.05;
+  p.start_gap_m = 20e-9;
+  p.press_travel_m = 200e-9;
+  p.points = 4000;
+  const double E = 1e6, R = p.tip_radius_m;
+  const double W = p.hamaker_J / (12 * forces::kPi * p.cutoff_distance_m * p.cutoff_distance_m);
+  sim::ContactCompliance jkr{E, sim::ContactLaw::jkr}, dmt{E, sim::ContactLaw::dmt};
+  const auto rj = sim::simulate(p, std::vector<sim::Effect>{jkr});
+  const auto rd = sim::simulate(p, std::vector<sim::Effect>{dmt});
+  const double k = p.spring_constant_N_per_m;
+  EXPECT_NEAR(rj.pulloff_deflection_m * k / (1.5 * forces::kPi * R * W), 1.0, 0.01);
+  EXPECT_NEAR(rd.pulloff_deflection_m * k / (2.0 * forces::kPi * R * W), 1.0, 0.01);
+  // The neck: the last retract sample in contact lies at a smaller z (farther out) than
+  // where the approach made contact, by up to the least JKR depth (|delta_min|).
+  const double a_min = std::cbrt(forces::kPi * W * R * R / (8 * E));
+  const double depth_min = a_min * a_min / R - std::sqrt(2 * forces::kPi * W * a_min / E);
+  EXPECT_LT(depth_min, 0.0);
+  const auto& ret = rj.curve.segments[1];
+  std::size_t i_off = 0;
+  for (std::size_t i = 1; i < ret.size(); ++i)
+    if (ret.deflection[i] - ret.deflection[i - 1] > 0.2 * rj.pulloff_deflection_m) i_off = i - 1;
+  ASSERT_GT(i_off, 0u);
+  // Gap at separation: undeflected gap start_gap - z plus the deflection.
+  const double gap_off = p.start_gap_m - ret.z_m[i_off] + ret.deflection[i_off];
+  EXPECT_GT(gap_off, 0.0);                        // out beyond the approach's contact (D = 0)
+  EXPECT_LE(gap_off, -depth_min * (1 + 1e-6));    // not beyond the end of the JKR branch
+  EXPECT_THROW((void)sim::simulate(p, std::vector<sim::Effect>{jkr, dmt}), InvalidArgument);
+}
+
 TEST(Simulate, HydrodynamicDragOffsetsBaselinesOppositeAndScalesWithSpeed) {
   auto p = thesis();
   p.hamaker_J = 0;

@@ -42,7 +42,7 @@ struct Model {
   // depth (negative: the neck the retract holds before the jump; contact::jkr_depth at
   // contact::jkr_min_depth_radius).
   bool jkr = false;
-  double jkr_w = 0, jkr_min_depth = 0;
+  double jkr_w = 0, jkr_a_min = 0, jkr_min_depth = 0;
   struct Edl {
     double debye, psi1, psi2, eps_r;
     bool constant_charge;
@@ -105,9 +105,30 @@ Model resolve(const SimulationParameters& p, std::span<const Effect> effects) {
   }
   if (m.jkr) {
     m.jkr_w = forces::work_of_adhesion(m.hamaker, m.d_in);
-    m.jkr_min_depth = contact::jkr_depth(m.e_star, m.R, m.jkr_w, contact::jkr_min_depth_radius(m.e_star, m.R, m.jkr_w));
+    m.jkr_a_min = contact::jkr_min_depth_radius(m.e_star, m.R, m.jkr_w);
+    m.jkr_min_depth = contact::jkr_depth(m.e_star, m.R, m.jkr_w, m.jkr_a_min);
   }
   return m;
+}
+
+// JKR force at depth delta on the stable branch (a above the least-depth radius a_min):
+// the kernels contact::jkr_depth and contact::jkr_force_at_radius, with the contact radius
+// found by Newton from the right (the depth is convex and increasing in a above a_min, so
+// Newton from a point past the root descends onto it monotonically in a few steps; the
+// bisection of contact::jkr_force costs ~50 depth evaluations at every force evaluation).
+double jkr_contact_force(const Model& m, double delta) {
+  const double E = m.e_star, R = m.R, W = m.jkr_w;
+  auto g = [&](double a) { return contact::jkr_depth(E, R, W, a) - delta; };
+  auto dg = [&](double a) { return 2.0 * a / R - 0.5 * std::sqrt(2.0 * forces::kPi * W / (E * a)); };
+  if (g(m.jkr_a_min) >= 0.0) return contact::jkr_force_at_radius(E, R, W, m.jkr_a_min);
+  double a = 2.0 * m.jkr_a_min + std::sqrt(R * std::fabs(delta));
+  while (g(a) < 0.0) a *= 2.0;
+  for (int it = 0; it < 100; ++it) {
+    const double step = g(a) / dg(a);
+    if (!(step > 1e-15 * a)) break;  // converged (or rounding at the root)
+    a = std::max(a - step, m.jkr_a_min);
+  }
+  return contact::jkr_force_at_radius(E, R, W, a);
 }
 
 // The tip-sample force at gap D (overlap D < 0). `retract`: the JKR neck (contact while
@@ -115,7 +136,7 @@ Model resolve(const SimulationParameters& p, std::span<const Effect> effects) {
 // contact at D = 0 (Johnson, Kendall & Roberts 1971; the hysteresis of Johnson 1985 ch. 5.5).
 double force(const Model& m, double D, bool retract = false) {
   const bool jkr_contact = m.jkr && (D < 0.0 || (retract && -D >= m.jkr_min_depth));
-  double F = jkr_contact ? contact::jkr_force(m.e_star, m.R, m.jkr_w, -D)
+  double F = jkr_contact ? jkr_contact_force(m, -D)
                          : forces::mfix_vdw_sphere_wall_force(m.hamaker, m.vdw_radius, D, m.d_in, m.d_out, m.asperity);
   if (D < 0.0 && !m.rigid && !jkr_contact) {
     F += m.hertz ? forces::hertz_force(m.e_star, m.R, -D) : m.contact_k * (-D);
