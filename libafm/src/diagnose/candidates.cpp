@@ -4,6 +4,7 @@
 #include <algorithm>
 #include <cmath>
 
+#include "afm/contact.hpp"
 #include "afm/error.hpp"
 #include "diagnose/internal.hpp"
 
@@ -89,15 +90,22 @@ const std::vector<CandidateDef>& candidate_defs() {
                    },
                    false, true, expo ? "exponential" : "linear", nullptr});
     // Elastic contact of a free E*: DMT (Hertz inside, vdW outside; Derjaguin, Muller &
-    // Toporov 1975) or JKR (Johnson, Kendall & Roberts 1971; contact::jkr_force, the neck
-    // held on the retract), the two limits of the Tabor parameter, competing by BIC.
+    // Toporov 1975) or JKR (Johnson, Kendall & Roberts 1971; the neck held on the
+    // retract), competing by BIC. The JKR law only where the Tabor parameter of the
+    // fitted E* leaves the DMT regime (contact::regime_thesis_rule, mu >= 1): below, the
+    // form is the DMT contact (a JKR law on a stiff contact is not physics, and its
+    // 25 % smaller pull-off would stand in for an adhesion effect).
     for (const sim::ContactLaw law : {sim::ContactLaw::dmt, sim::ContactLaw::jkr})
       d.push_back({"contact_compliance",
                    {{"reduced_modulus_Pa", 1e5, 1e12, true, 1e12}},
-                   [law](const std::vector<double>& v, const Prepared&) -> sim::Effect {
+                   [law](const std::vector<double>& v, const Prepared& p) -> sim::Effect {
                      sim::ContactCompliance c;
                      c.reduced_modulus_Pa = v[0];
-                     c.law = law;
+                     const double mu = contact::tabor_parameter(p.base.hamaker_J, p.base.tip_radius_m, v[0],
+                                                                p.base.cutoff_distance_m, contact::TaborConvention::thesis);
+                     c.law = law == sim::ContactLaw::jkr && contact::regime_thesis_rule(mu) != contact::Regime::dmt
+                                 ? sim::ContactLaw::jkr
+                                 : sim::ContactLaw::dmt;
                      return c;
                    },
                    false, false, law == sim::ContactLaw::dmt ? "hertz_dmt" : "jkr", nullptr});
