@@ -8,18 +8,19 @@
 # out (--no-shared), to stay inside its 1200 s timeout; its assertion is then on those 10.
 # Release: 70-120 s of CPU (generation + 44 diagnoses, two at a time), 40-60 s wall on an
 # idle 2-core machine; the 900 s timeout leaves room for a loaded one.
-# REGRESSION BASELINE, not the issue's target: the diagnosis gets 23/34 (68 %) right with
+# REGRESSION BASELINE, not the issue's target: the diagnosis gets 24/34 (71 %) right with
 # 1/6 controls named (branch diag14, 2026-12-22: the JKR contact law in the simulator and as
-# the contact_compliance form 'jkr' (the two soft JKR curves now right), on top of the
+# the contact_compliance form 'jkr' where the Tabor parameter leaves DMT (the two soft JKR
+# curves and i_pair_dl_drag now right), on top of the
 # linear-superposition double layer, the ripple, the exponential drift settling, the
 # probe's own drag, the trials without the Nelder-Mead restart and no effect named that
-# grows the whole gap; before: 21/34), so the test asserts >= 61 % (21/34, two curves of
+# grows the whole gap; before: 21/34), so the test asserts >= 64 % (22/34, two curves of
 # margin below what was measured; >= 40 % on the 10-curve ASan subset, not re-measured)
 # and at most 1 control; the script prints that this is below issue 14's >= 90 % and 0
 # controls.
 find_package(Python3 COMPONENTS Interpreter)
 if(Python3_Interpreter_FOUND)
-  set(independent_args --assert --min-rate 0.61 --max-control-fp 1 --work-dir ${CMAKE_CURRENT_BINARY_DIR}/diagnose_independent
+  set(independent_args --assert --min-rate 0.64 --max-control-fp 1 --work-dir ${CMAKE_CURRENT_BINARY_DIR}/diagnose_independent
       --shared ${AFM_SHARED_DIR}/data/validation/diagnose --jobs 2)
   set(independent_env "AFM_BIN=${PROJECT_BINARY_DIR}/bin/afm")
   set(independent_timeout 900)
