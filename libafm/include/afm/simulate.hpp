@@ -47,7 +47,11 @@ struct DoubleLayer {
   std::optional<double> debye_length_m;      ///< else from ionic_strength_mol_per_L
   std::optional<double> ionic_strength_mol_per_L;
   bool constant_charge = false;              ///< false: constant potential (HHF)
+  /// Linear superposition approximation (forces::double_layer_linear_superposition_force);
+  /// overrides constant_charge.
+  bool linear_superposition = false;
   double relative_permittivity = 78.5;       ///< water at 25 C
+  double temperature_K = 298.15;             ///< of the linear superposition law (kT/e)
   /// kappa^-1 from the explicit length or from the ionic strength (0.304 nm/sqrt(I[M])).
   double debye_length() const;
 };
@@ -75,10 +79,17 @@ struct Capillary {
   double rupture_distance() const;
 };
 
-/// Elastic tip-sample contact (Hertz; with the vdW plateau this is DMT), replacing the
-/// default contact stiffness.
+/// Contact law of the elastic contact: DMT (Hertz inside the contact, the vdW plateau
+/// outside) or JKR (contact::jkr_force inside, with the work of adhesion
+/// W = A / (12 pi D0^2) of the Hamaker constant; the neck holds on the retract down to the
+/// least JKR depth, then the tip jumps to the vdW law outside).
+enum class ContactLaw { dmt, jkr };
+const char* to_string(ContactLaw l);  ///< "dmt", "jkr"
+
+/// Elastic tip-sample contact, replacing the default contact stiffness.
 struct ContactCompliance {
   double reduced_modulus_Pa = 1e9;  ///< E*, e.g. forces::effective_modulus(E1, nu1, E2, nu2)
+  ContactLaw law = ContactLaw::dmt;
 };
 
 /// Hydrodynamic drag on the tip: b = 6 pi eta R (c + R/D) times the tip speed.
@@ -99,12 +110,17 @@ struct VirtualDeflection {
   double slope = 0.0;          ///< deflection per unit z (m/m)
   double amplitude_m = 0.0;    ///< interference amplitude
   double period_m = 300e-9;    ///< interference period in z (about lambda/2)
+  double phase_rad = 0.0;      ///< interference phase: amplitude sin(2 pi z / period + phase)
 };
 
 /// Thermal drift during the curve: of the deflection signal and of the sample (gap).
 struct ThermalDrift {
   double deflection_rate_m_per_s = 0.0;
   double gap_rate_m_per_s = 0.0;  ///< sample moving toward the tip positive
+  /// Exponential settling of the deflection signal: amplitude (1 - e^(-t / settling_time_s)),
+  /// t from the start of the approach (a drift that dies out after a thermal change).
+  double settling_amplitude_m = 0.0;
+  double settling_time_s = 1.0;
 };
 
 using Effect = std::variant<Asperity, DoubleLayer, Capillary, ContactCompliance, HydrodynamicDrag,

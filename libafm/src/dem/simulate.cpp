@@ -9,6 +9,7 @@
 
 #include <fmt/format.h>
 
+#include "afm/contact.hpp"
 #include "afm/error.hpp"
 
 namespace afm::sim {
@@ -37,9 +38,17 @@ struct Model {
   double contact_k = 0;
   bool hertz = false;
   double e_star = 0;
+  // JKR contact (ContactLaw::jkr): work of adhesion W = A / (12 pi D0^2) and the least JKR
+  // depth (negative: the neck the retract holds before the jump; contact::jkr_depth at
+  // contact::jkr_min_depth_radius).
+  bool jkr = false;
+  double jkr_w = 0, jkr_a_min = 0, jkr_min_depth = 0;
   struct Edl {
     double debye, psi1, psi2, eps_r;
     bool constant_charge;
+    bool linear_superposition;
+    double temperature_K;
+    double lsa_contact_N = 0.0;  // linear superposition: the force at D = 0 (its e^(-kappa D) factor is 1)
   };
   std::vector<Edl> edl;
   std::vector<Capillary> capillary;
@@ -71,13 +80,19 @@ Model resolve(const SimulationParameters& p, std::span<const Effect> effects) {
                    },
                    [&](const DoubleLayer& d) {
                      m.edl.push_back({d.debye_length(), d.tip_potential_V, d.sample_potential_V,
-                                      d.relative_permittivity, d.constant_charge});
+                                      d.relative_permittivity, d.constant_charge, d.linear_superposition,
+                                      d.temperature_K});
+                     if (d.linear_superposition)  // the tanh factors once, not at every gap
+                       m.edl.back().lsa_contact_N = forces::double_layer_linear_superposition_force(
+                           p.tip_radius_m, 0.0, d.debye_length(), d.tip_potential_V, d.sample_potential_V,
+                           d.relative_permittivity, d.temperature_K);
                    },
                    [&](const Capillary& c) { m.capillary.push_back(c); },
                    [&](const ContactCompliance& c) {
                      m.hertz = true;
                      m.rigid = false;
                      m.e_star = c.reduced_modulus_Pa;
+                     m.jkr = c.law == ContactLaw::jkr;
                    },
                    [&](const HydrodynamicDrag& d) {
                      m.drag = true;
@@ -88,18 +103,49 @@ Model resolve(const SimulationParameters& p, std::span<const Effect> effects) {
                },
                e);
   }
+  if (m.jkr) {
+    m.jkr_w = forces::work_of_adhesion(m.hamaker, m.d_in);
+    m.jkr_a_min = contact::jkr_min_depth_radius(m.e_star, m.R, m.jkr_w);
+    m.jkr_min_depth = contact::jkr_depth(m.e_star, m.R, m.jkr_w, m.jkr_a_min);
+  }
   return m;
 }
 
-double force(const Model& m, double D) {
-  double F = forces::mfix_vdw_sphere_wall_force(m.hamaker, m.vdw_radius, D, m.d_in, m.d_out, m.asperity);
-  if (D < 0.0 && !m.rigid) {
+// JKR force at depth delta on the stable branch (a above the least-depth radius a_min):
+// the kernels contact::jkr_depth and contact::jkr_force_at_radius, with the contact radius
+// found by Newton from the right (the depth is convex and increasing in a above a_min, so
+// Newton from a point past the root descends onto it monotonically in a few steps; the
+// bisection of contact::jkr_force costs ~50 depth evaluations at every force evaluation).
+double jkr_contact_force(const Model& m, double delta) {
+  const double E = m.e_star, R = m.R, W = m.jkr_w;
+  auto g = [&](double a) { return contact::jkr_depth(E, R, W, a) - delta; };
+  auto dg = [&](double a) { return 2.0 * a / R - 0.5 * std::sqrt(2.0 * forces::kPi * W / (E * a)); };
+  if (g(m.jkr_a_min) >= 0.0) return contact::jkr_force_at_radius(E, R, W, m.jkr_a_min);
+  double a = 2.0 * m.jkr_a_min + std::sqrt(R * std::fabs(delta));
+  while (g(a) < 0.0) a *= 2.0;
+  for (int it = 0; it < 100; ++it) {
+    const double step = g(a) / dg(a);
+    if (!(step > 1e-15 * a)) break;  // converged (or rounding at the root)
+    a = std::max(a - step, m.jkr_a_min);
+  }
+  return contact::jkr_force_at_radius(E, R, W, a);
+}
+
+// The tip-sample force at gap D (overlap D < 0). `retract`: the JKR neck (contact while
+// the depth -D is above the least JKR depth) exists on the retract only; the approach makes
+// contact at D = 0 (Johnson, Kendall & Roberts 1971; the hysteresis of Johnson 1985 ch. 5.5).
+double force(const Model& m, double D, bool retract = false) {
+  const bool jkr_contact = m.jkr && (D < 0.0 || (retract && -D >= m.jkr_min_depth));
+  double F = jkr_contact ? jkr_contact_force(m, -D)
+                         : forces::mfix_vdw_sphere_wall_force(m.hamaker, m.vdw_radius, D, m.d_in, m.d_out, m.asperity);
+  if (D < 0.0 && !m.rigid && !jkr_contact) {
     F += m.hertz ? forces::hertz_force(m.e_star, m.R, -D) : m.contact_k * (-D);
   }
   for (const auto& e : m.edl) {
     // The double layer is evaluated no closer than the contact distance D0.
     const double De = std::max(D, m.d_in);
-    F += e.constant_charge
+    F += e.linear_superposition ? e.lsa_contact_N * std::exp(-De / e.debye)
+         : e.constant_charge
              ? forces::double_layer_constant_charge_force(m.R, De, e.debye, e.psi1, e.psi2, e.eps_r)
              : forces::double_layer_constant_potential_force(m.R, De, e.debye, e.psi1, e.psi2, e.eps_r);
   }
@@ -121,6 +167,7 @@ double force(const Model& m, double D) {
 /// Most attractive force over non-overlapping gaps (for the automatic retract range).
 double max_attraction(const Model& m) {
   double fmin = std::min(0.0, force(m, 0.0));
+  if (m.jkr) fmin = std::min(fmin, force(m, -m.jkr_min_depth, true));
   const double lo = m.d_in * 0.5, hi = std::max(std::min(m.d_out, 1e-5), m.d_in * 2);
   const int n = 400;
   for (int i = 0; i <= n; ++i) {
@@ -144,6 +191,8 @@ double DoubleLayer::debye_length() const {
   if (ionic_strength_mol_per_L) return forces::debye_length_m(*ionic_strength_mol_per_L);
   throw InvalidArgument("DoubleLayer: give debye_length_m or ionic_strength_mol_per_L");
 }
+
+const char* to_string(ContactLaw l) { return l == ContactLaw::jkr ? "jkr" : "dmt"; }
 
 const char* to_string(CapillaryForm f) {
   switch (f) {
@@ -228,6 +277,8 @@ void SimulationParameters::validate(std::span<const Effect> effects) const {
                        throw InvalidArgument(fmt::format("double_layer: Debye length = {} m. Violated constraint: > 0", l));
                      if (!(d.relative_permittivity > 0.0))
                        throw InvalidArgument(fmt::format("double_layer.relative_permittivity = {}. Violated constraint: > 0", d.relative_permittivity));
+                     if (d.linear_superposition && !(d.temperature_K > 0.0 && std::isfinite(d.temperature_K)))
+                       throw InvalidArgument(fmt::format("double_layer.temperature_K = {}. Violated constraint: > 0", d.temperature_K));
                    },
                    [&](const Capillary& c) {
                      if (c.form != CapillaryForm::constant_volume &&
@@ -259,7 +310,12 @@ void SimulationParameters::validate(std::span<const Effect> effects) const {
                      if (v.amplitude_m != 0.0 && !(v.period_m > 0.0))
                        throw InvalidArgument(fmt::format("virtual_deflection.period_m = {} with amplitude_m = {}. Violated constraint: period > 0", v.period_m, v.amplitude_m));
                    },
-                   [&](const ThermalDrift&) {},
+                   [&](const ThermalDrift& t) {
+                     if (t.settling_amplitude_m != 0.0 && !(t.settling_time_s > 0.0 && std::isfinite(t.settling_time_s)))
+                       throw InvalidArgument(fmt::format("thermal_drift.settling_time_s = {} with settling_amplitude_m = {}. "
+                                                         "Violated constraint: settling time > 0",
+                                                         t.settling_time_s, t.settling_amplitude_m));
+                   },
                },
                e);
   }
@@ -286,6 +342,7 @@ SimulationResult simulate(const SimulationParameters& p, std::span<const Effect>
   } else {
     double rupture = 0;
     for (const auto& c : m.capillary) rupture = std::max(rupture, c.rupture_distance());
+    if (m.jkr) rupture = std::max(rupture, -m.jkr_min_depth);  // the JKR neck
     beyond = std::max(1.3 * max_attraction(m) / m.k_eff + 5e-9 + rupture, p.min_retract_beyond_m);
   }
   const double z_min = -beyond;
@@ -326,12 +383,13 @@ SimulationResult simulate(const SimulationParameters& p, std::span<const Effect>
   // sample under a sharp tip (15 MPa, R = 25 nm: 39 nm of indentation) to a hard wall.
   const double D_floor = m.rigid ? 0.0 : -(0.5 * m.R + p.press_travel_m + 1.3 * max_attraction(m) / m.k_eff);
 
+  bool retracting = false;
   auto solve = [&](double z, double t) -> double {
     const double D_free = p.start_gap_m - z + m.drift.gap_rate_m_per_s * t;
     const double dt = t - t_prev;
     auto g = [&](double D) {
       ++evals;
-      double G = k * (D - D_free) - force(m, D);
+      double G = k * (D - D_free) - force(m, D, retracting);
       if (m.drag && dt > 0.0) {
         const auto& dp = m.drag_params;
         const double b =
@@ -416,6 +474,7 @@ SimulationResult simulate(const SimulationParameters& p, std::span<const Effect>
     D_prev = D;
     t_prev = app.time_s[i];
   }
+  retracting = true;
   for (std::size_t i = 0; i < n_ret; ++i) {
     const double D = solve(ret.z_m[i], ret.time_s[i]);
     const double D_free = p.start_gap_m - ret.z_m[i] + m.drift.gap_rate_m_per_s * ret.time_s[i];
@@ -446,7 +505,10 @@ SimulationResult simulate(const SimulationParameters& p, std::span<const Effect>
     double out = d + p.baseline_offset_m + m.virtual_deflection.slope * z +
                  m.drift.deflection_rate_m_per_s * t;
     if (m.virtual_deflection.amplitude_m != 0.0)
-      out += m.virtual_deflection.amplitude_m * std::sin(2.0 * forces::kPi * z / m.virtual_deflection.period_m);
+      out += m.virtual_deflection.amplitude_m *
+             std::sin(2.0 * forces::kPi * z / m.virtual_deflection.period_m + m.virtual_deflection.phase_rad);
+    if (m.drift.settling_amplitude_m != 0.0)
+      out += m.drift.settling_amplitude_m * (1.0 - std::exp(-t / m.drift.settling_time_s));
     if (p.noise_m > 0.0) out += p.noise_m * noise(rng);
     return out;
   };

@@ -114,6 +114,9 @@ StageSetup map_effects(const sim::SimulationParameters& sp, const std::vector<si
       f.relative_permittivity = dl->relative_permittivity;
       f.constant_charge = dl->constant_charge;
       s.tip_wall.extras.push_back(f);
+      if (dl->linear_superposition)
+        s.unmapped.push_back("double_layer in the linear superposition form: the DEM has the constant-potential and "
+                             "constant-charge laws only (constant potential used)");
       if (sp.cutoff_distance_m != forces::kDefaultCutoff_m)
         s.unmapped.push_back(fmt::format(
             "double_layer: the DEM evaluates it no closer than {:.4g} m, the quasi-static model no closer than D0 = "
@@ -127,6 +130,9 @@ StageSetup map_effects(const sim::SimulationParameters& sp, const std::vector<si
                                          sim::to_string(c->form)));
     } else if (const auto* cc = std::get_if<sim::ContactCompliance>(&e)) {
       s.tip_wall.normal = dem::HertzNormal{cc->reduced_modulus_Pa, kTipWallRestitution};
+      if (cc->law == sim::ContactLaw::jkr)
+        s.unmapped.push_back("contact_compliance in the JKR law: the DEM has the Hertz contact with the vdW "
+                             "cohesion (DMT) only (DMT used)");
       // The DEM's time-step check skips Hertz contacts: resolve the Hertz stiffness at
       // the largest load (the press plus the adhesion).
       const double F = k * sp.press_travel_m - sim::surface_force(sp, effects, 0.0);
