@@ -10,6 +10,7 @@
 #include <gtest/gtest.h>
 #include <nlohmann/json.hpp>
 
+#include "afm/utf8.hpp"
 #include "test_support.hpp"
 
 namespace fs = std::filesystem;
@@ -117,6 +118,7 @@ TEST(Utf8FileNames, ReportNamesTheInputWithReplacementCharacter) {
   std::ifstream f(html, std::ios::binary);
   const std::string page((std::istreambuf_iterator<char>(f)), std::istreambuf_iterator<char>());
   EXPECT_NE(page.find("sample" + kFffd + ".csv"), std::string::npos);
-  EXPECT_EQ(page.find('\xB5'), std::string::npos);  // no raw Latin-1 byte in the UTF-8 page
+  // No raw Latin-1 byte in the UTF-8 page (a µ in a column header is the valid C2 B5).
+  EXPECT_TRUE(afm::is_valid_utf8(page)) << "first invalid byte at " << afm::first_invalid_utf8(page);
   fs::remove_all(n.dir);
 }

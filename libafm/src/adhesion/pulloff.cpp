@@ -85,8 +85,13 @@ std::optional<double> jump_in_window(std::span<const double> z, std::span<const 
   if (m < 4 * q) return std::nullopt;
   std::vector<double> e(m - 1);
   for (std::size_t k = 0; k + 1 < m; ++k) e[k] = ds[k + 1] - ds[k];
-  const double s_e = baseline::noise_stats(e).sigma;
-  if (!(s_e > 0.0)) return std::nullopt;
+  // A floor of 1 pm on the noise of a sample-to-sample difference: no AFM resolves
+  // deflection steps finer (thermal and detector noise are 10 pm and up), and without it a
+  // noise-free (simulated) curve's smooth force-law curvature would count as a jump.
+  constexpr double kResolution_m = 1e-12;
+  const double s_raw = baseline::noise_stats(e).sigma;
+  if (!(s_raw > 0.0)) return std::nullopt;  // quantised data: most steps are zero
+  const double s_e = std::max(s_raw, kResolution_m);
   const double t = s_e * max_of_n_threshold(alpha, static_cast<double>(m - 1));
   auto median = [&](std::size_t a, std::size_t b) {  // of ds[a, b)
     std::vector<double> v(ds.begin() + static_cast<std::ptrdiff_t>(a), ds.begin() + static_cast<std::ptrdiff_t>(b));

@@ -12,6 +12,7 @@
 
 #include "afm/error.hpp"
 #include "afm/plot.hpp"
+#include "afm/utf8.hpp"
 #include "core/process.hpp"
 
 namespace afm::plot {
@@ -23,7 +24,10 @@ namespace {
 constexpr const char* kPalette[] = {"#0072B2", "#D55E00", "#009E73", "#CC79A7",
                                     "#E69F00", "#56B4E9", "#000000", "#F0E442"};
 
-std::string quote(const std::string& s) {
+// A gnuplot string literal. The script says `set encoding utf8`, so text that is not valid
+// UTF-8 (a Latin-1 file name in a title) is shown with U+FFFD, never passed on raw.
+std::string quote(const std::string& text) {
+  const std::string s = to_valid_utf8(text);
   std::string out = "\"";
   for (char c : s) {
     if (c == '"' || c == '\\') out += '\\';
