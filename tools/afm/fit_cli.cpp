@@ -7,6 +7,7 @@
 #include "afm/adhesion.hpp"
 #include "afm/error.hpp"
 #include "afm/units.hpp"
+#include "cli_common.hpp"
 #include "contact_cli.hpp"
 #include "option_ranges.hpp"
 
@@ -77,13 +78,7 @@ void add_fit_flags(CLI::App* sub, FitFlags& f, std::string& tip_radius) {
                   "(Briscoe), dmt, jkr, md (Maugis-Dugdale), jkr-two-point (retract; Sun et al.), or auto (by AIC/BIC)")
       ->capture_default_str();
   // The tip radius is --tip-radius (add_input_options); --radius stays as a hidden alias.
-  auto* alias = sub->add_option("--radius", tip_radius, "Alias of --tip-radius")->group("");
-  auto* tip = sub->get_option("--tip-radius");
-  // Not CLI11's excludes(): it would print the hidden name in --tip-radius's help.
-  sub->parse_complete_callback([alias, tip] {
-    if (alias->count() > 0 && tip->count() > 0)
-      throw CLI::ValidationError("--radius", "is an alias of --tip-radius: give one of them");
-  });
+  add_hidden_aliases(sub, {{"--radius", "--tip-radius", &tip_radius}});
   sub->add_option("--half-angle", f.half_angle, "Half-opening angle of a cone/pyramid, e.g. 20deg (bare: deg)");
   sub->add_option("--contact-point", f.contact_point, "free (fitted) or fixed (from the contact-point analysis)")
       ->capture_default_str();

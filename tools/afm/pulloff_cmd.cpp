@@ -2,7 +2,6 @@
 // point, snap-off, snap-in, adhesion work, flags), then per-group statistics with a 95 %
 // interval of the mean and Gaussian-mixture populations. Streams curves one at a time;
 // files are spread over the cores (one file: a reader thread feeds an analysis thread).
-#include <unistd.h>
 
 #include <algorithm>
 #include <atomic>
