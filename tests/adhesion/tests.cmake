@@ -16,3 +16,7 @@ if(AFM_PYTHON3)
                    --doc ${PROJECT_SOURCE_DIR}/docs/adhesion.md)
   set_tests_properties(test_adhesion_real_table PROPERTIES SKIP_RETURN_CODE 77 TIMEOUT 600)
 endif()
+# Issue 18 item 1: the campaign API of the library (afm/campaign.hpp) on the shipped thesis
+# campaign, and on real files (duplicates through two files, mixed cantilevers).
+afm_add_test(NAME test_adhesion_campaign SOURCES adhesion/campaign_test.cpp LIBS nlohmann_json::nlohmann_json)
+afm_add_test(NAME test_adhesion_campaign_real SOURCES adhesion/campaign_real_test.cpp SHARED_DATA)

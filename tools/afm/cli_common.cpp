@@ -92,47 +92,10 @@ void add_input_options(CLI::App* app, InputOptions& o, bool files_required) {
                       io::describe_bytes(io::kDefaultMaxUnpackedBytes) + ")");
 }
 
-std::size_t read_all_curves(io::CurveReader& reader, const std::string& file,
-                            const std::function<void(std::size_t, ForceCurve&)>& on_curve,
-                            std::vector<FileError>& errors) {
-  std::size_t index = 0;
-  while (true) {
-    std::optional<ForceCurve> c;
-    try {
-      c = reader.next();
-    } catch (const Error& e) {
-      errors.push_back({file, e.what()});
-      if (!reader.can_continue()) break;
-      ++index;
-      continue;
-    }
-    if (!c) break;
-    on_curve(index, *c);
-    ++index;
-  }
-  return index;
-}
-
 void for_each_curve(const InputOptions& in,
                     const std::function<void(const std::string&, std::size_t, ForceCurve&)>& on_curve,
                     std::vector<FileError>& errors) {
-  const io::ReadOptions ro = in.read_options();
-  for (const auto& file : in.files) {
-    try {
-      auto reader = io::open(file, ro);
-      read_all_curves(*reader, file, [&](std::size_t index, ForceCurve& c) {
-        try {
-          on_curve(file, index, c);
-        } catch (const Error& e) {
-          errors.push_back({file + (index > 0 ? fmt::format(" (curve {})", index) : ""), e.what()});
-        }
-      }, errors);
-    } catch (const Error& e) {
-      errors.push_back({file, e.what()});
-    } catch (const std::bad_alloc&) {
-      errors.push_back({file, "out of memory while reading"});
-    }
-  }
+  io::for_each_curve(in.files, in.read_options(), on_curve, errors);
 }
 
 void warn_invalid_utf8_arguments(int argc, const char* const* argv) {
@@ -244,25 +207,6 @@ int run_selected(CLI::App& app) {
     return kUsage;
   }
   return chosen();
-}
-
-std::string group_key(const std::vector<std::string>& fields, const std::string& file,
-                      const Metadata& m) {
-  std::string key;
-  for (const auto& f : fields) {
-    std::string v;
-    if (f == "sample") v = m.sample;
-    else if (f == "probe") v = m.probe;
-    else if (f == "environment") v = m.environment;
-    else if (f == "file") v = to_valid_utf8(file);
-    else if (f == "spring_constant") {
-      if (m.spring_constant_N_per_m) v = fmt::format("{:.6g} N/m", *m.spring_constant_N_per_m);
-    }
-    else if (auto it = m.extra.find(f); it != m.extra.end()) v = it->second;
-    if (v.empty()) v = "(none)";
-    key += (key.empty() ? "" : "/") + v;
-  }
-  return key;
 }
 
 std::vector<std::string> split_group_fields(const std::string& s) {

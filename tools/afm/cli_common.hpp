@@ -14,6 +14,8 @@
 #include <nlohmann/json.hpp>
 
 #include "afm/curve.hpp"
+#include "afm/batch.hpp"
+#include "afm/campaign.hpp"
 #include "afm/io.hpp"
 #include "afm/stats.hpp"
 
@@ -51,22 +53,11 @@ std::uint64_t parse_byte_count(const std::string& text, const char* flag);
 /// --z-channel, --max-unpacked.
 void add_input_options(CLI::App* app, InputOptions& opts, bool files_required = true);
 
-/// One file's failure in a batch.
-struct FileError {
-  std::string file;
-  std::string message;
-};
+/// One file's failure in a batch (the library's, afm/batch.hpp).
+using FileError = io::FileError;
+using io::read_all_curves;
 
-/// Reads every curve of one opened reader, calling `on_curve(index, curve)`. A curve that
-/// fails to read is recorded in `errors` under `file` and reading goes on while the reader
-/// can continue; exceptions of `on_curve` propagate. Returns the number of curves seen
-/// (read or failed).
-std::size_t read_all_curves(io::CurveReader& reader, const std::string& file,
-                            const std::function<void(std::size_t, ForceCurve&)>& on_curve,
-                            std::vector<FileError>& errors);
-
-/// Reads every curve of every file, calling `on_curve(file, index, curve)`. A file that
-/// fails (or a curve that fails) is recorded in `errors` and the loop goes on.
+/// Reads every curve of every file of `in` (io::for_each_curve with its read options).
 void for_each_curve(const InputOptions& in,
                     const std::function<void(const std::string&, std::size_t, ForceCurve&)>& on_curve,
                     std::vector<FileError>& errors);
@@ -97,10 +88,8 @@ nlohmann::json metadata_json(const Metadata& m);
 /// Formats a value for humans: "0.485 N/m", "45.1 nm/V", or "-" when absent.
 std::string human(const std::optional<double>& v, double unit, const char* suffix, int digits = 4);
 
-/// The --group-by key of a curve (afm pulloff, afm plot pulloff, afm report): each field is
-/// sample, probe, environment, file, or any other metadata key the file carries (native
-/// "# key: value" lines); values joined by "/", "(none)" for an absent one.
-std::string group_key(const std::vector<std::string>& fields, const std::string& file, const Metadata& m);
+/// The --group-by key of a curve (afm pulloff, afm plot pulloff, afm report, afm fit).
+using adhesion::group_key;
 /// Splits a --group-by value ("sample,environment"); InvalidArgument on an empty field.
 std::vector<std::string> split_group_fields(const std::string& s);
 

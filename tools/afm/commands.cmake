@@ -7,10 +7,10 @@ list(APPEND AFM_TOOL_SOURCES
   afm/report_cmd.cpp
   afm/report_fit.cpp
   afm/pulloff_cmd.cpp
+  afm/pulloff_json.cpp
   afm/fit_cmd.cpp
   afm/fit_cli.cpp
   afm/from_fit.cpp
-  afm/curve_identity.cpp
   afm/dem_cmd.cpp
   afm/simulate_cmd.cpp
   afm/hamaker_cmd.cpp

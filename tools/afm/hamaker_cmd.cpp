@@ -13,6 +13,7 @@
 #include "afm/utf8.hpp"
 #include "cli_common.hpp"
 #include "option_ranges.hpp"
+#include "pulloff_json.hpp"
 #include "commands.hpp"
 #include "contact_cli.hpp"
 #include "fit_cli.hpp"
@@ -232,7 +233,7 @@ std::string single_curve_note(const contact::PulloffGroup& g) {
 int run_from_pulloff(const HamakerOptions& o) {
   // A group with populations (PC: A and B) gives one row per population, as the thesis.
   const auto groups =
-      contact::split_populations(contact::read_pulloff_result(o.from_pulloff, /*accept_single_curve=*/true));
+      contact::split_populations(read_pulloff_result(o.from_pulloff, /*accept_single_curve=*/true));
   const auto k_flag = uq(o.k, units::dim::stiffness, "--spring-constant");
   const auto r_flag = uq(o.radius, units::dim::length, "--tip-radius");
   nlohmann::json results = nlohmann::json::array();
@@ -240,27 +241,13 @@ int run_from_pulloff(const HamakerOptions& o) {
   std::size_t ok = 0;
   for (const auto& g : groups) {
     try {
-      contact::HamakerRequest q = base_request(o);
-      q.deflection_m = g.mean_deflection_m;
-      q.deflection_u_m = g.ci95_deflection_m;  // 95 % interval of the mean (thesis convention)
-      q.stated = uncertainty::Stated::expanded95;
-      if (g.single_curve) {
-        // One curve: no spread to take an interval of the mean from. What can be given is
-        // the curve's own reading noise (its baseline rms, a standard uncertainty, as a
-        // 95 % half-width here) when the result carries it, else nothing.
-        q.deflection_u_m = g.curve_noise_m ? uncertainty::kCoverageFactor95 * *g.curve_noise_m : 0.0;
-      }
-      q.spring_constant_N_per_m = k_flag ? k_flag : g.spring_constant_N_per_m;
-      if (!q.spring_constant_N_per_m) throw MissingMetadata("spring constant", "--spring-constant", o.from_pulloff);
-      std::vector<std::string> assumed;
+      const contact::HamakerRequest base = base_request(o);
       // --model auto / md need the moduli: the options win, else what the curves state.
-      const bool elastic_from_files = !q.elastic && g.elastic.has_value();
-      if (elastic_from_files) q.elastic = g.elastic;
+      const bool elastic_from_files = !base.elastic && g.elastic.has_value();
+      contact::HamakerRequest q = contact::hamaker_request_from(g, base, {k_flag, r_flag}, o.from_pulloff);
+      std::vector<std::string> assumed;
       q.spring_constant_u_N_per_m = input_u(o.k_u, *q.spring_constant_N_per_m, contact::kTypicalSpringConstantURel,
                                             units::dim::stiffness, "--spring-constant-u", o, q.stated, assumed);
-      const auto radius = r_flag ? r_flag : g.tip_radius_m;
-      if (!radius) throw MissingMetadata("tip radius", "--tip-radius", o.from_pulloff);
-      q.radius_m = *radius;
       q.radius_u_m = input_u(o.radius_u, q.radius_m, contact::kTypicalRadiusURel, units::dim::length,
                              "--tip-radius-u", o, q.stated, assumed);
       const auto r = estimate(q, o);

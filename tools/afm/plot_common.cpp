@@ -12,6 +12,7 @@
 
 #include "afm/error.hpp"
 #include "afm/hamaker.hpp"
+#include "pulloff_json.hpp"
 
 namespace afm::cli {
 
@@ -158,7 +159,7 @@ ThesisRun run_thesis(const std::string& data_dir, const std::string& campaign_pu
   ThesisRun run{dir, thesis::load(dir), {}, std::nullopt, {}};
   run.report = thesis::reproduce(run.data, ro);
   if (!campaign_pulloff.empty()) {
-    const auto groups = contact::read_pulloff_result(campaign_pulloff);
+    const auto groups = read_pulloff_result(campaign_pulloff);
     const auto rows = thesis::with_pulloff_groups(run.data.inputs, groups, "air", &run.unmatched);
     run.campaign = thesis::reproduce_from_inputs(run.data, rows, ro, "pull-off result " + campaign_pulloff, false);
   }

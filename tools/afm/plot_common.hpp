@@ -13,7 +13,7 @@
 #include "afm/figures.hpp"
 #include "afm/thesis.hpp"
 #include "cli_common.hpp"
-#include "curve_identity.hpp"
+#include "afm/curve_identity.hpp"
 
 namespace afm::cli {
 

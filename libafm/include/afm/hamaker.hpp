@@ -12,6 +12,10 @@
 #include "afm/contact.hpp"
 #include "afm/uncertainty.hpp"
 
+namespace afm::adhesion {
+struct Campaign;
+}
+
 namespace afm::contact {
 
 /// How the model is chosen: fixed, or `automatic` by the Tabor parameter.
@@ -109,8 +113,8 @@ double hamaker_value_and_gradient(Model model, bool from_force, std::span<const 
 PropagatedValue combining_relation(double a132_J, double a132_u_J, double reference_J,
                                    double reference_u_J = 0.0);
 
-/// One group of the `afm pulloff --json` result (issue 4 contract: groups[] with key, n,
-/// mean_deflection_m, ci95_deflection_m), with the calibration found alongside.
+/// One group of a pull-off campaign (adhesion::GroupResult, or a group of the
+/// `afm pulloff --json` result read by the tools), with the calibration found alongside.
 struct PulloffGroup {
   std::string key;
   std::size_t n = 0;
@@ -143,10 +147,28 @@ struct PulloffGroup {
   std::string population;
 };
 
-/// Reads the groups of a pull-off result JSON. Throws ParseError (file, entry) when the
-/// file is not such a result or a group lacks a required key. A group of one curve has a
-/// null ci95_deflection_m: an error unless accept_single_curve (then single_curve is set).
-std::vector<PulloffGroup> read_pulloff_result(const std::string& path, bool accept_single_curve = false);
+/// The groups of a pull-off campaign as Hamaker inputs, in the campaign's order: key, n,
+/// mean pull-off deflection and its 95 % half-width (a group of one curve: single_curve,
+/// with that curve's retract-baseline noise), mean force, the group's spring constant and
+/// tip radius (else the value every curve of the group states), the probe and sample
+/// moduli every curve states, and the populations. A group without an accepted curve has
+/// no pull-off and is left out. The same groups as `afm pulloff --json` read back.
+std::vector<PulloffGroup> pulloff_groups(const adhesion::Campaign& campaign);
+
+/// The calibration a group's Hamaker estimate takes from the user instead of the files.
+struct GroupOverrides {
+  std::optional<double> spring_constant_N_per_m;
+  std::optional<double> tip_radius_m;
+};
+
+/// `base` (model, D0, uncertainties as the user gives them) completed from the group: the
+/// deflection is the group mean and its 95 % half-width the interval of the mean (thesis
+/// convention; stated expanded95). One curve has no spread: its half-width is 1.96 times
+/// its baseline noise (a standard uncertainty) when known, else 0. k and R: the override,
+/// else the group's (MissingMetadata naming --spring-constant / --tip-radius and `source`
+/// when neither). The moduli the curves state fill `elastic` when `base` has none.
+HamakerRequest hamaker_request_from(const PulloffGroup& group, HamakerRequest base, const GroupOverrides& overrides,
+                                    const std::string& source);
 
 /// One row per population where a group has two or more (the thesis reports PC(A) and
 /// PC(B) separately, not the pooled PC); other groups stay as they are. A population row

@@ -4,13 +4,10 @@
 #include <algorithm>
 #include <array>
 #include <cmath>
-#include <fstream>
-#include <iterator>
 #include <string_view>
 
 #include <ceres/jet.h>
 #include <fmt/format.h>
-#include <nlohmann/json.hpp>
 
 #include "afm/error.hpp"
 #include "afm/forces.hpp"
@@ -318,79 +315,6 @@ HamakerResult estimate_hamaker(const HamakerRequest& q) {
   return r;
 }
 
-namespace {
-
-std::optional<double> number_at(const nlohmann::json& j, const char* key) {
-  auto it = j.find(key);
-  if (it == j.end() || !it->is_number()) return std::nullopt;
-  const double v = it->get<double>();
-  if (!std::isfinite(v)) return std::nullopt;
-  return v;
-}
-
-// A calibration value that every curve (of the group, when the curves name it) agrees on.
-std::optional<double> common_curve_value(const nlohmann::json& root, const std::string& key,
-                                         const char* field) {
-  auto it = root.find("curves");
-  if (it == root.end() || !it->is_array()) return std::nullopt;
-  std::optional<double> common;
-  auto belongs = [&](const nlohmann::json& c) {
-    for (const char* gk : {"group", "key"}) {
-      auto g = c.find(gk);
-      if (g != c.end() && g->is_string() && g->get<std::string>() != key) return false;
-    }
-    return true;
-  };
-  for (const auto& c : *it) {
-    if (!c.is_object() || !belongs(c)) continue;
-    const nlohmann::json* src = &c;
-    if (auto m = c.find("metadata"); m != c.end() && m->is_object()) src = &*m;
-    auto v = number_at(*src, field);
-    if (!v) v = number_at(c, field);
-    if (!v) continue;
-    if (common && std::abs(*common - *v) > 1e-12 * std::abs(*common)) return std::nullopt;
-    common = v;
-  }
-  return common;
-}
-
-// The baseline noise of the one usable curve of a group (single-curve groups), when the
-// result's curves[] name their group and carry it.
-std::optional<double> single_curve_noise(const nlohmann::json& root, const std::string& key) {
-  auto it = root.find("curves");
-  if (it == root.end() || !it->is_array()) return std::nullopt;
-  std::optional<double> noise;
-  std::size_t found = 0;
-  for (const auto& c : *it) {
-    if (!c.is_object()) continue;
-    auto g = c.find("group");
-    auto ok = c.find("ok");
-    if (g == c.end() || !g->is_string() || g->get<std::string>() != key) continue;
-    if (ok != c.end() && ok->is_boolean() && !ok->get<bool>()) continue;
-    ++found;
-    noise = number_at(c, "baseline_noise_m");
-  }
-  if (found != 1 || !noise || *noise < 0.0) return std::nullopt;
-  return noise;
-}
-
-}  // namespace
-
-namespace {
-
-// Populations without a label in the file get "A", "B", ... by decreasing mean, the
-// labelling of stats::detect_populations.
-void label_populations(std::vector<PulloffGroup::Population>& pops) {
-  std::vector<std::size_t> order(pops.size());
-  for (std::size_t i = 0; i < order.size(); ++i) order[i] = i;
-  std::sort(order.begin(), order.end(),
-            [&](std::size_t a, std::size_t b) { return pops[a].mean_deflection_m > pops[b].mean_deflection_m; });
-  for (std::size_t r = 0; r < order.size(); ++r)
-    if (pops[order[r]].label.empty()) pops[order[r]].label = std::string(1, static_cast<char>('A' + r % 26));
-}
-
-}  // namespace
-
 std::vector<PulloffGroup> split_populations(const std::vector<PulloffGroup>& groups) {
   std::vector<PulloffGroup> out;
   for (const auto& g : groups) {
@@ -411,105 +335,6 @@ std::vector<PulloffGroup> split_populations(const std::vector<PulloffGroup>& gro
       row.curve_noise_m.reset();
       out.push_back(std::move(row));
     }
-  }
-  return out;
-}
-
-std::vector<PulloffGroup> read_pulloff_result(const std::string& path, bool accept_single_curve) {
-  std::ifstream f(path, std::ios::binary);
-  if (!f) throw ParseError(path, {}, "cannot open the pull-off result");
-  const std::string text((std::istreambuf_iterator<char>(f)), std::istreambuf_iterator<char>());
-  nlohmann::json root;
-  try {
-    root = nlohmann::json::parse(text);
-  } catch (const nlohmann::json::parse_error& e) {
-    FileLocation w;
-    w.byte_offset = e.byte;
-    throw ParseError(path, w, std::string("pull-off result: not valid JSON (") + e.what() + ")");
-  }
-  auto groups = root.find("groups");
-  if (!root.is_object() || groups == root.end() || !groups->is_array()) {
-    FileLocation w;
-    w.entry = "groups";
-    throw ParseError(path, w,
-                     "pull-off result: expected an object with a \"groups\" array (the "
-                     "`afm pulloff --json` output), found none");
-  }
-  std::vector<PulloffGroup> out;
-  std::size_t i = 0;
-  for (const auto& g : *groups) {
-    FileLocation w;
-    w.entry = fmt::format("groups[{}]", i);
-    if (!g.is_object()) throw ParseError(path, w, "expected an object");
-    PulloffGroup pg;
-    auto k = g.find("key");
-    pg.key = (k != g.end() && k->is_string()) ? k->get<std::string>() : fmt::format("group {}", i);
-    if (auto n = number_at(g, "n"); n && *n >= 0) pg.n = static_cast<std::size_t>(*n);
-    // One curve: no spread, the interval is null (`afm pulloff` writes null, not 0).
-    auto single = [&](const nlohmann::json& o, std::size_t n) {
-      auto c = o.find("ci95_deflection_m");
-      return accept_single_curve && n == 1 && (c == o.end() || c->is_null());
-    };
-    pg.single_curve = single(g, pg.n);
-    for (const char* req : {"mean_deflection_m", "ci95_deflection_m"}) {
-      if (!number_at(g, req) && !(pg.single_curve && std::string_view(req) == "ci95_deflection_m")) {
-        w.entry = fmt::format("groups[{}].{}", i, req);
-        throw ParseError(path, w,
-                         pg.n == 1 ? "expected a finite number, found none (a group of one curve has no 95 % "
-                                     "interval)"
-                                   : "expected a finite number, found none");
-      }
-    }
-    pg.mean_deflection_m = *number_at(g, "mean_deflection_m");
-    pg.ci95_deflection_m = pg.single_curve ? 0.0 : *number_at(g, "ci95_deflection_m");
-    if (pg.single_curve) pg.curve_noise_m = single_curve_noise(root, pg.key);
-    pg.mean_force_N = number_at(g, "mean_force_N");
-    pg.ci95_force_N = number_at(g, "ci95_force_N");
-    if (auto e = g.find("environment"); e != g.end() && e->is_string()) pg.environment = e->get<std::string>();
-    pg.spring_constant_N_per_m = number_at(g, "spring_constant_N_per_m");
-    if (!pg.spring_constant_N_per_m)
-      pg.spring_constant_N_per_m = common_curve_value(root, pg.key, "spring_constant_N_per_m");
-    pg.tip_radius_m = number_at(g, "tip_radius_m");
-    if (!pg.tip_radius_m) pg.tip_radius_m = common_curve_value(root, pg.key, "tip_radius_m");
-    const auto e1 = common_curve_value(root, pg.key, "probe_youngs_modulus_Pa");
-    const auto nu1 = common_curve_value(root, pg.key, "probe_poisson_ratio");
-    const auto e2 = common_curve_value(root, pg.key, "youngs_modulus_Pa");
-    const auto nu2 = common_curve_value(root, pg.key, "poisson_ratio");
-    if (e1 && nu1 && e2 && nu2) {
-      const ElasticPair e{*e1, *nu1, *e2, *nu2};
-      try {
-        e.validate();
-        pg.elastic = e;
-      } catch (const InvalidArgument&) {
-        // e.g. nu = 0.5 (incompressible) is outside the Tabor kernels' range: not used, and
-        // a model that needs moduli then asks for --E1 .. --nu2.
-      }
-    }
-    if (auto ps = g.find("populations"); ps != g.end() && ps->is_array()) {
-      for (const auto& p : *ps) {
-        auto m = p.is_object() ? number_at(p, "mean_deflection_m") : std::nullopt;
-        auto c = p.is_object() ? number_at(p, "ci95_deflection_m") : std::nullopt;
-        const bool one = p.is_object() && number_at(p, "n") == std::optional<double>(1.0) && single(p, 1);
-        if (!m || (!c && !one)) {
-          w.entry = fmt::format("groups[{}].populations", i);
-          throw ParseError(path, w, "expected mean_deflection_m and ci95_deflection_m in each population");
-        }
-        PulloffGroup::Population pop;
-        pop.mean_deflection_m = *m;
-        pop.ci95_deflection_m = c.value_or(0.0);  // one curve: 0, not an interval
-        if (auto n = number_at(p, "n"); n && *n >= 0) pop.n = static_cast<std::size_t>(*n);
-        if (auto l = p.find("label"); l != p.end() && l->is_string()) pop.label = l->get<std::string>();
-        pg.populations.push_back(pop);
-      }
-      label_populations(pg.populations);
-    }
-    out.push_back(std::move(pg));
-    ++i;
-  }
-  if (out.empty()) {
-    FileLocation w;
-    w.entry = "groups";
-    throw ParseError(path, w, "pull-off result: the groups array is empty");
   }
   return out;
 }

@@ -1,5 +1,6 @@
 list(APPEND AFM_SOURCES
   src/io/registry.cpp
+  src/io/batch.cpp
   src/io/native.cpp
   src/io/jpk_text.cpp
   src/io/nanoscope_text.cpp

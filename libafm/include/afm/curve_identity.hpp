@@ -14,7 +14,7 @@
 
 #include "afm/curve.hpp"
 
-namespace afm::cli {
+namespace afm {
 
 /// 128-bit identity of a curve: every segment's kind, z, deflection (with its unit), time
 /// and measured height, plus spring constant and sensitivity. Two curves with the same
@@ -61,4 +61,4 @@ class FirstOccurrences {
 /// F1 ...".
 std::vector<std::string> duplicate_warnings(const std::vector<Duplicate>& dups);
 
-}  // namespace afm::cli
+}  // namespace afm

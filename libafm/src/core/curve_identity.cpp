@@ -1,10 +1,10 @@
-#include "curve_identity.hpp"
+#include "afm/curve_identity.hpp"
 
 #include <cstring>
 
 #include <fmt/format.h>
 
-namespace afm::cli {
+namespace afm {
 
 namespace {
 
@@ -99,4 +99,4 @@ std::vector<std::string> duplicate_warnings(const std::vector<Duplicate>& dups) 
   return out;
 }
 
-}  // namespace afm::cli
+}  // namespace afm
