@@ -16,6 +16,9 @@ option(AFM_BUILD_TOOLS "Build the afm command-line tool" ON)
 option(AFM_SANITIZE "Build with AddressSanitizer and UndefinedBehaviorSanitizer" OFF)
 option(AFM_WERROR "Treat warnings as errors" OFF)
 option(AFM_FUZZ "Build the libFuzzer targets (clang only; see tests/fuzz)" OFF)
+# The Python package (tools/python): built when pybind11 and numpy are found. Not in a
+# sanitizer build: an ASan module needs the interpreter started with libasan preloaded.
+option(AFM_PYTHON "Build the Python package afm (when pybind11-dev and python3-numpy are found)" ON)
 set(AFM_SHARED_DIR "${PROJECT_SOURCE_DIR}/../shared" CACHE PATH
     "The shared/ folder with the thesis tables and the real instrument files (tests only)")
 

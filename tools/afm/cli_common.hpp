@@ -18,6 +18,7 @@
 #include "afm/campaign.hpp"
 #include "afm/io.hpp"
 #include "afm/stats.hpp"
+#include "json_common.hpp"
 
 namespace afm::cli {
 
@@ -73,17 +74,9 @@ int batch_exit_code(std::size_t ok_count, const std::vector<FileError>& errors);
 /// Prints errors to stderr, one line each: "afm: FILE: message".
 void report_errors(const std::vector<FileError>& errors);
 
-nlohmann::json errors_json(const std::vector<FileError>& errors);
 
-/// JSON number, or null when absent.
-nlohmann::json opt(const std::optional<double>& v);
 
-/// A group summary as JSON: the mean (null when n = 0), SD and 95 % half-width of the mean
-/// (null when n < 2) under the given keys (afm pulloff and afm fit groups).
-nlohmann::json summary_json(const stats::Summary& s, const char* mean_key, const char* sd_key, const char* ci_key);
 
-/// Metadata as JSON, SI with unit suffixes (spring_constant_N_per_m, ...).
-nlohmann::json metadata_json(const Metadata& m);
 
 /// Formats a value for humans: "0.485 N/m", "45.1 nm/V", or "-" when absent.
 std::string human(const std::optional<double>& v, double unit, const char* suffix, int digits = 4);

@@ -7,7 +7,6 @@ list(APPEND AFM_TOOL_SOURCES
   afm/report_cmd.cpp
   afm/report_fit.cpp
   afm/pulloff_cmd.cpp
-  afm/pulloff_json.cpp
   afm/fit_cmd.cpp
   afm/fit_cli.cpp
   afm/from_fit.cpp

@@ -10,7 +10,7 @@
 
 #include "afm/error.hpp"
 #include "afm/utf8.hpp"
-#include "cli_common.hpp"
+#include "json_common.hpp"
 
 namespace afm::cli {
 
@@ -21,6 +21,63 @@ std::string coverage_description(stats::Coverage coverage) {
   return coverage == stats::Coverage::z ? "z = 1.96" : "Student t (n - 1 degrees of freedom)";
 }
 
+nlohmann::json curve_json(const adhesion::CurveResult& rec) {
+  const auto& r = rec.r;
+  nlohmann::json j;
+  j["file"] = to_valid_utf8(rec.file);
+  j["index"] = rec.index;
+  j["ok"] = r.ok();
+  j["flags"] = adhesion::flag_names(r.flags);
+  j["pulloff_deflection_m"] = opt(r.pulloff_deflection_m);
+  j["pulloff_force_N"] = opt(r.pulloff_force_N);
+  j["snap_in_force_N"] = opt(r.snap_in_force_N);
+  j["adhesion_work_J"] = opt(r.adhesion_work_J);
+  j["contact_slope"] = opt(r.contact_slope);
+  j["group"] = rec.group;
+  j["population"] = rec.population.empty() ? nlohmann::json(nullptr) : nlohmann::json(rec.population);
+  j["snap_in_deflection_m"] = opt(r.snap_in_deflection_m);
+  j["snap_in_distance_m"] = opt(r.snap_in_distance_m);
+  j["snap_off_separation_m"] = opt(r.snap_off_separation_m);
+  j["contact_index"] = r.contact.found ? nlohmann::json(r.contact.index) : nlohmann::json(nullptr);
+  j["contact_z_m"] = r.contact.found ? nlohmann::json(r.contact.z_m) : nlohmann::json(nullptr);
+  // Issue 21: a map curve's grid index and stage position, so that a spreadsheet can
+  // rebuild the map (null for a single curve).
+  const auto* g = rec.grid ? &*rec.grid : nullptr;
+  j["grid_ix"] = g && g->ix ? nlohmann::json(*g->ix) : nlohmann::json(nullptr);
+  j["grid_iy"] = g && g->iy ? nlohmann::json(*g->iy) : nlohmann::json(nullptr);
+  j["position_x_m"] = g && g->x_m ? nlohmann::json(*g->x_m) : nlohmann::json(nullptr);
+  j["position_y_m"] = g && g->y_m ? nlohmann::json(*g->y_m) : nlohmann::json(nullptr);
+  j["snap_off_index"] = r.snap_off_index ? nlohmann::json(*r.snap_off_index) : nlohmann::json(nullptr);
+  j["baseline_noise_m"] = r.retract_baseline.valid ? nlohmann::json(r.retract_baseline.noise_rms)
+                                                   : nlohmann::json(nullptr);
+  // Issue 15 item 7: how far the retract (approach) baseline is extrapolated past its
+  // fit window to the snap-off (contact) point.
+  j["baseline_extrapolation_m"] = r.retract_baseline.valid ? nlohmann::json(r.retract_baseline.extrapolation_m)
+                                                           : nlohmann::json(nullptr);
+  j["approach_baseline_extrapolation_m"] = r.approach_baseline.valid
+                                               ? nlohmann::json(r.approach_baseline.extrapolation_m)
+                                               : nlohmann::json(nullptr);
+  // The fit windows (piezo z, m) and models behind those distances.
+  auto window = [](const baseline::LineFit& f) {
+    return f.valid ? nlohmann::json::array({f.z_lo_m, f.z_hi_m}) : nlohmann::json(nullptr);
+  };
+  j["baseline_window_m"] = window(r.retract_baseline);
+  j["approach_baseline_window_m"] = window(r.approach_baseline);
+  j["baseline_tilted"] = r.retract_baseline.valid ? nlohmann::json(r.retract_baseline.tilted) : nlohmann::json(nullptr);
+  j["approach_baseline_tilted"] =
+      r.approach_baseline.valid ? nlohmann::json(r.approach_baseline.tilted) : nlohmann::json(nullptr);
+  j["spring_constant_N_per_m"] = opt(r.spring_constant_N_per_m);
+  j["tip_radius_m"] = opt(rec.tip_radius_m);
+  j["youngs_modulus_Pa"] = opt(rec.youngs_modulus_Pa);  // sample, from the file
+  j["poisson_ratio"] = opt(rec.poisson_ratio);
+  j["probe_youngs_modulus_Pa"] = opt(rec.probe_youngs_modulus_Pa);
+  j["probe_poisson_ratio"] = opt(rec.probe_poisson_ratio);
+  j["notes"] = r.notes;
+  j["warnings"] = nlohmann::json::array();  // the reader's warnings for this curve
+  for (const auto& w : rec.warnings) j["warnings"].push_back(to_valid_utf8(w));
+  return j;
+}
+
 nlohmann::json campaign_json(const adhesion::Campaign& campaign, const adhesion::CampaignOptions& o,
                              const std::string& group_by_text, const std::string& populations_text) {
   const auto& curves = campaign.curves;
@@ -29,62 +86,7 @@ nlohmann::json campaign_json(const adhesion::Campaign& campaign, const adhesion:
   const auto& duplicates = campaign.duplicates;
   nlohmann::json out;
   nlohmann::json cj = nlohmann::json::array();
-  for (const auto& rec : curves) {
-    const auto& r = rec.r;
-    nlohmann::json j;
-    j["file"] = to_valid_utf8(rec.file);
-    j["index"] = rec.index;
-    j["ok"] = r.ok();
-    j["flags"] = adhesion::flag_names(r.flags);
-    j["pulloff_deflection_m"] = opt(r.pulloff_deflection_m);
-    j["pulloff_force_N"] = opt(r.pulloff_force_N);
-    j["snap_in_force_N"] = opt(r.snap_in_force_N);
-    j["adhesion_work_J"] = opt(r.adhesion_work_J);
-    j["contact_slope"] = opt(r.contact_slope);
-    j["group"] = rec.group;
-    j["population"] = rec.population.empty() ? nlohmann::json(nullptr) : nlohmann::json(rec.population);
-    j["snap_in_deflection_m"] = opt(r.snap_in_deflection_m);
-    j["snap_in_distance_m"] = opt(r.snap_in_distance_m);
-    j["snap_off_separation_m"] = opt(r.snap_off_separation_m);
-    j["contact_index"] = r.contact.found ? nlohmann::json(r.contact.index) : nlohmann::json(nullptr);
-    j["contact_z_m"] = r.contact.found ? nlohmann::json(r.contact.z_m) : nlohmann::json(nullptr);
-    // Issue 21: a map curve's grid index and stage position, so that a spreadsheet can
-    // rebuild the map (null for a single curve).
-    const auto* g = rec.grid ? &*rec.grid : nullptr;
-    j["grid_ix"] = g && g->ix ? nlohmann::json(*g->ix) : nlohmann::json(nullptr);
-    j["grid_iy"] = g && g->iy ? nlohmann::json(*g->iy) : nlohmann::json(nullptr);
-    j["position_x_m"] = g && g->x_m ? nlohmann::json(*g->x_m) : nlohmann::json(nullptr);
-    j["position_y_m"] = g && g->y_m ? nlohmann::json(*g->y_m) : nlohmann::json(nullptr);
-    j["snap_off_index"] = r.snap_off_index ? nlohmann::json(*r.snap_off_index) : nlohmann::json(nullptr);
-    j["baseline_noise_m"] = r.retract_baseline.valid ? nlohmann::json(r.retract_baseline.noise_rms)
-                                                     : nlohmann::json(nullptr);
-    // Issue 15 item 7: how far the retract (approach) baseline is extrapolated past its
-    // fit window to the snap-off (contact) point.
-    j["baseline_extrapolation_m"] = r.retract_baseline.valid ? nlohmann::json(r.retract_baseline.extrapolation_m)
-                                                             : nlohmann::json(nullptr);
-    j["approach_baseline_extrapolation_m"] = r.approach_baseline.valid
-                                                 ? nlohmann::json(r.approach_baseline.extrapolation_m)
-                                                 : nlohmann::json(nullptr);
-    // The fit windows (piezo z, m) and models behind those distances.
-    auto window = [](const baseline::LineFit& f) {
-      return f.valid ? nlohmann::json::array({f.z_lo_m, f.z_hi_m}) : nlohmann::json(nullptr);
-    };
-    j["baseline_window_m"] = window(r.retract_baseline);
-    j["approach_baseline_window_m"] = window(r.approach_baseline);
-    j["baseline_tilted"] = r.retract_baseline.valid ? nlohmann::json(r.retract_baseline.tilted) : nlohmann::json(nullptr);
-    j["approach_baseline_tilted"] =
-        r.approach_baseline.valid ? nlohmann::json(r.approach_baseline.tilted) : nlohmann::json(nullptr);
-    j["spring_constant_N_per_m"] = opt(r.spring_constant_N_per_m);
-    j["tip_radius_m"] = opt(rec.tip_radius_m);
-    j["youngs_modulus_Pa"] = opt(rec.youngs_modulus_Pa);  // sample, from the file
-    j["poisson_ratio"] = opt(rec.poisson_ratio);
-    j["probe_youngs_modulus_Pa"] = opt(rec.probe_youngs_modulus_Pa);
-    j["probe_poisson_ratio"] = opt(rec.probe_poisson_ratio);
-    j["notes"] = r.notes;
-    j["warnings"] = nlohmann::json::array();  // the reader's warnings for this curve
-    for (const auto& w : rec.warnings) j["warnings"].push_back(to_valid_utf8(w));
-    cj.push_back(std::move(j));
-  }
+  for (const auto& rec : curves) cj.push_back(curve_json(rec));
   out["curves"] = std::move(cj);
   nlohmann::json gj = nlohmann::json::array();
   for (const auto& g : groups) {

@@ -17,6 +17,10 @@ namespace afm::cli {
 /// "z = 1.96" or "Student t (n - 1 degrees of freedom)".
 std::string coverage_description(stats::Coverage coverage);
 
+/// One curve of curves[] in `afm pulloff --json` (file, index, flags, pull-off, contact,
+/// baselines, calibration, the reader's warnings).
+nlohmann::json curve_json(const adhesion::CurveResult& rec);
+
 /// The campaign as `afm pulloff --json` writes it: curves[], groups[], errors[],
 /// duplicates[] and options{}. `group_by_text` and `populations_text` are the options as
 /// the user gave them.

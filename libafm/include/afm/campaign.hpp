@@ -87,6 +87,11 @@ struct Campaign {
   std::vector<io::FileError> errors; ///< files or curves that failed; the batch went on
 };
 
+/// One curve as a campaign record: its group key (options.group_by), its pull-off
+/// analysis (options.pulloff) and what the file states, with `file` and `index` as given.
+CurveResult analyze_curve(const ForceCurve& curve, const std::string& file, std::size_t index,
+                          const CampaignOptions& options);
+
 /// Reads and analyses every curve of `files`. A bad file or curve is an entry of
 /// `errors`; the others are still analysed. Results are the same for any thread count.
 Campaign analyze_campaign(const std::vector<std::string>& files, const CampaignOptions& options);

@@ -35,6 +35,36 @@ std::string group_key(const std::vector<std::string>& fields, const std::string&
   return key;
 }
 
+namespace {
+
+// The record of a curve without its analysis.
+CurveResult describe_curve(const ForceCurve& c, const std::string& file, std::size_t index, const CampaignOptions& o) {
+  CurveResult rec;
+  rec.file = file;
+  rec.index = index;
+  rec.group = group_key(o.group_by, file, c.meta);
+  rec.id = curve_id(c);
+  rec.tip_radius_m = c.meta.tip_radius_m;
+  rec.hamaker_J = c.meta.hamaker_J;
+  rec.cutoff_m = c.meta.cutoff_distance_m;
+  rec.youngs_modulus_Pa = c.meta.youngs_modulus_Pa;
+  rec.poisson_ratio = c.meta.poisson_ratio;
+  rec.probe_youngs_modulus_Pa = c.meta.probe_youngs_modulus_Pa;
+  rec.probe_poisson_ratio = c.meta.probe_poisson_ratio;
+  rec.warnings = c.warnings;
+  rec.grid = c.meta.grid;
+  return rec;
+}
+
+}  // namespace
+
+CurveResult analyze_curve(const ForceCurve& curve, const std::string& file, std::size_t index,
+                          const CampaignOptions& options) {
+  CurveResult rec = describe_curve(curve, file, index, options);
+  rec.r = analyze_pulloff(curve, options.pulloff);
+  return rec;
+}
+
 void CampaignOptions::validate() const {
   pulloff.validate();
   mixture.validate();
@@ -49,22 +79,9 @@ namespace {
 // summarize_campaign() keeps its first occurrence in input order.
 CurveResult make_record(const std::string& file, std::size_t index, const ForceCurve& c, const CampaignOptions& o,
                         CurveClaims& claims) {
-  CurveResult rec;
-  rec.file = file;
-  rec.index = index;
-  rec.group = group_key(o.group_by, file, c.meta);
-  rec.id = curve_id(c);
+  CurveResult rec = describe_curve(c, file, index, o);
   rec.analysed = claims.claim(rec.id);
   if (rec.analysed) rec.r = analyze_pulloff(c, o.pulloff);
-  rec.tip_radius_m = c.meta.tip_radius_m;
-  rec.hamaker_J = c.meta.hamaker_J;
-  rec.cutoff_m = c.meta.cutoff_distance_m;
-  rec.youngs_modulus_Pa = c.meta.youngs_modulus_Pa;
-  rec.poisson_ratio = c.meta.poisson_ratio;
-  rec.probe_youngs_modulus_Pa = c.meta.probe_youngs_modulus_Pa;
-  rec.probe_poisson_ratio = c.meta.probe_poisson_ratio;
-  rec.warnings = c.warnings;
-  rec.grid = c.meta.grid;
   return rec;
 }
 
