@@ -1,8 +1,11 @@
 #include "json_common.hpp"
 
 #include <cmath>
+#include <fstream>
+#include <iterator>
 #include <utility>
 
+#include "afm/error.hpp"
 #include "afm/utf8.hpp"
 
 namespace afm::cli {
@@ -61,6 +64,19 @@ nlohmann::json metadata_json(const Metadata& m) {
     j["grid"] = g;
   }
   return j;
+}
+
+nlohmann::json read_json_file(const std::string& path, const std::string& what, const std::string& prefix) {
+  std::ifstream f(path, std::ios::binary);
+  if (!f) throw ParseError(path, {}, "cannot open " + what);
+  const std::string text((std::istreambuf_iterator<char>(f)), std::istreambuf_iterator<char>());
+  try {
+    return nlohmann::json::parse(text);
+  } catch (const nlohmann::json::parse_error& e) {
+    FileLocation w;
+    w.byte_offset = e.byte;
+    throw ParseError(path, w, prefix + "not valid JSON (" + e.what() + ")");
+  }
 }
 
 }  // namespace afm::cli

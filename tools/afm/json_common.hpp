@@ -3,6 +3,7 @@
 #pragma once
 
 #include <optional>
+#include <string>
 #include <vector>
 
 #include <nlohmann/json.hpp>
@@ -25,5 +26,9 @@ nlohmann::json metadata_json(const Metadata& m);
 
 /// [{"file": ..., "message": ...}], valid UTF-8.
 nlohmann::json errors_json(const std::vector<io::FileError>& errors);
+
+/// A JSON file parsed: ParseError naming `path` when it cannot be opened ("cannot open
+/// <what>") or is not JSON ("<prefix>not valid JSON (...)", with the byte offset).
+nlohmann::json read_json_file(const std::string& path, const std::string& what, const std::string& prefix);
 
 }  // namespace afm::cli

@@ -21,17 +21,7 @@ namespace {
 // The curves of an `afm pulloff --json` result (keys in docs/adhesion.md).
 void read_pulloff_json(const std::string& path, PulloffPass& out, std::map<std::string, std::size_t>& at,
                        std::vector<std::vector<std::optional<double>>>& forces) {
-  std::ifstream f(path, std::ios::binary);
-  if (!f) throw ParseError(path, {}, "cannot open the result file");
-  const std::string text((std::istreambuf_iterator<char>(f)), std::istreambuf_iterator<char>());
-  nlohmann::json j;
-  try {
-    j = nlohmann::json::parse(text);
-  } catch (const nlohmann::json::parse_error& e) {
-    FileLocation w;
-    w.byte_offset = e.byte;
-    throw ParseError(path, w, std::string("not valid JSON (") + e.what() + ")");
-  }
+  const nlohmann::json j = read_json_file(path, "the result file", "");
   auto curves = j.find("curves");
   if (curves == j.end() || !curves->is_array()) {
     FileLocation w;

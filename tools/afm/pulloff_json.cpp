@@ -229,17 +229,7 @@ void label_populations(std::vector<PulloffGroup::Population>& pops) {
 }  // namespace
 
 std::vector<PulloffGroup> read_pulloff_result(const std::string& path, bool accept_single_curve) {
-  std::ifstream f(path, std::ios::binary);
-  if (!f) throw ParseError(path, {}, "cannot open the pull-off result");
-  const std::string text((std::istreambuf_iterator<char>(f)), std::istreambuf_iterator<char>());
-  nlohmann::json root;
-  try {
-    root = nlohmann::json::parse(text);
-  } catch (const nlohmann::json::parse_error& e) {
-    FileLocation w;
-    w.byte_offset = e.byte;
-    throw ParseError(path, w, std::string("pull-off result: not valid JSON (") + e.what() + ")");
-  }
+  const nlohmann::json root = read_json_file(path, "the pull-off result", "pull-off result: ");
   auto groups = root.find("groups");
   if (!root.is_object() || groups == root.end() || !groups->is_array()) {
     FileLocation w;
