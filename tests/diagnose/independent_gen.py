@@ -631,12 +631,14 @@ POINTS = [500, 700, 1000, 1400, 2000, 4096]
 MIN_SIGNAL_RMS, MIN_SIGNAL_MAX, MAX_DRAWS = 1.0, 10.0, 30
 
 
-def generate(outdir, seed, subset=None):
+def generate(outdir, seed, subset=None, controls_only=False):
     os.makedirs(outdir, exist_ok=True)
     truth = {}
     picked = range(len(CATALOGUE))
     if subset is not None and subset < len(CATALOGUE):   # evenly spread: controls, singles, pairs
         picked = sorted({round(i * (len(CATALOGUE) - 1) / max(subset - 1, 1)) for i in range(subset)})
+    if controls_only:   # the entries without a hidden effect (bench/diagnose_false_alarm.py)
+        picked = [i for i in picked if not CATALOGUE[i][2]]
     for index in picked:
         name, setup, effects = CATALOGUE[index]
         rng = random.Random(seed * 1000 + index)

@@ -16,6 +16,7 @@
 #include "plot_common.hpp"
 #include "option_ranges.hpp"
 #include "commands.hpp"
+#include "progress.hpp"
 
 namespace afm::cli {
 
@@ -30,7 +31,9 @@ struct DiagnoseOptions {
   bool rigid_contact = false;
   bool batch = false;
   bool json = false;
-  double min_delta_bic = 10.0;
+  double min_delta_bic = diagnose::Options{}.min_delta_bic;
+  double false_alarm = diagnose::Options{}.false_alarm;
+  bool quiet = false;
   std::string plot;  ///< --plot: figure of the first curve's (or the batch's) diagnosis
   std::size_t dem_max_steps = diagnose::DemCheckOptions{}.max_steps;  ///< --dem-max-steps
 };
@@ -76,6 +79,9 @@ nlohmann::json result_json(const diagnose::Result& r, const std::string& file) {
     sj["u95"] = u95;
     sj["interval95"] = interval;
     sj["delta_bic"] = s.delta_bic;
+    sj["likelihood_ratio"] = s.likelihood_ratio;
+    sj["lr_threshold"] = s.lr_threshold;
+    sj["effective_samples"] = s.effective_samples;
     sj["gap_after_nN"] = s.gap_after.rms_nN;
     sj["pulloff_error_after_pct"] = s.gap_after.pulloff_error_pct;
     sj["region"] = diagnose::to_string(s.region);
@@ -118,8 +124,9 @@ void print_text(const diagnose::Result& r, const std::string& file) {
                r.initial.region_rms_nN[i], r.initial.region_points[i]);
   for (std::size_t k = 0; k < r.steps.size(); ++k) {
     const auto& s = r.steps[k];
-    fmt::print("  step {}: add {}{} (delta BIC {:.1f}); signature: {}\n", k + 1, s.effect,
-               s.form.empty() ? "" : " (" + s.form + ")", s.delta_bic, s.signature);
+    fmt::print("  step {}: add {}{} (likelihood ratio {:.1f} > {:.1f} on {:.0f} effective samples; delta BIC {:.1f}); "
+               "signature: {}\n", k + 1, s.effect, s.form.empty() ? "" : " (" + s.form + ")", s.likelihood_ratio,
+               s.lr_threshold, s.effective_samples, s.delta_bic, s.signature);
     for (const auto& p : s.parameters)
       fmt::print("    {} = {:.4g} +- {:.2g} (95 %: {:.4g} .. {:.4g}){}\n", p.name, p.value, p.u95, p.low95, p.high95,
                  p.at_bound ? " [at its bound]" : "");
@@ -155,6 +162,7 @@ int run_diagnose(const DiagnoseOptions& o) {
   opts.fit_hamaker = o.fit_hamaker;
   opts.rigid_contact = o.rigid_contact;
   opts.min_delta_bic = o.min_delta_bic;
+  opts.false_alarm = o.false_alarm;
   opts.validate();
   std::optional<double> hamaker;
   if (!o.hamaker.empty()) hamaker = option_quantity(o.hamaker, units::dim::energy, "--hamaker");
@@ -173,7 +181,11 @@ int run_diagnose(const DiagnoseOptions& o) {
           names.push_back(name);
           return;
         }
-        auto r = diagnose::diagnose(c, opts);
+        ProgressLine bar("afm diagnose", !o.quiet);
+        diagnose::Options with_progress = opts;
+        with_progress.progress = [&bar, &name](double f, const std::string& stage) { bar.update(f, name + ": " + stage); };
+        auto r = diagnose::diagnose(c, with_progress);
+        bar.finish();
         std::optional<diagnose::DemCheck> d;
         if (dem) d = diagnose::dem_check(c, opts, r, dem_opts);
         if (!o.plot.empty() && ok == 0) render_diagnosis_plot(r, name, o.plot);
@@ -189,7 +201,11 @@ int run_diagnose(const DiagnoseOptions& o) {
       errors);
   if (o.batch && !batch.empty()) {
     try {
-      auto r = diagnose::diagnose(std::span<const ForceCurve>(batch), opts);
+      ProgressLine bar("afm diagnose", !o.quiet);
+      diagnose::Options with_progress = opts;
+      with_progress.progress = [&bar](double f, const std::string& stage) { bar.update(f, "batch: " + stage); };
+      auto r = diagnose::diagnose(std::span<const ForceCurve>(batch), with_progress);
+      bar.finish();
       std::optional<diagnose::DemCheck> d;
       if (dem) {
         d = diagnose::dem_check(batch.front(), opts, r, dem_opts);
@@ -239,7 +255,11 @@ void setup_diagnose(CLI::App& app) {
   sub->add_flag("--rigid-contact", o->rigid_contact,
                 "Base model with a rigid (hard-wall) contact instead of the elastic contact of the stated moduli");
   sub->add_flag("--batch", o->batch, "Fit the effect parameters jointly over all curves (one experiment)");
-  sub->add_option("--min-delta-bic", o->min_delta_bic, "BIC decrease an effect must bring (default 10)");
+  sub->add_flag("-q,--quiet", o->quiet, "No progress line on stderr (shown only on a terminal)");
+  sub->add_option("--false-alarm", o->false_alarm,
+                  "Probability that a step names an effect that is not there (likelihood-ratio test; default 0.01)");
+  sub->add_option("--min-delta-bic", o->min_delta_bic,
+                  "Also demand this BIC decrease of an accepted effect (default 0: off)");
   sub->add_flag("--json", o->json, "JSON output");
   sub->add_option("--dem-max-steps", o->dem_max_steps,
                   "--model dem: refuse a stage whose DEM run needs more time steps (default 2e8)");

@@ -137,6 +137,7 @@ const OptionRange kRanges[] = {
     {"--d0-u-rel", d::none, 0.0, 1.0, "", 1.0, "a relative uncertainty", false, false},
     {"--drag-coefficient", d::none, 0.0, 1e6, "", 1.0, "a multiple of Stokes drag", true, false},
     {"--min-delta-bic", d::none, 0.0, 1e9, "", 1.0, "a BIC decrease", false, false},
+    {"--false-alarm", d::none, 0.0, 1.0, "", 1.0, "a probability between 0 and 1", true, true},
     // Counts and sizes.
     {"--width", d::none, 16, 20000, "", 1.0, "a width in pixels", false, false},
     {"--height", d::none, 16, 20000, "", 1.0, "a height in pixels", false, false},

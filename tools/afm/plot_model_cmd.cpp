@@ -141,7 +141,7 @@ struct DiagnosePlotOptions {
   std::size_t curve = 0;
   std::string candidates, hamaker;
   bool fit_hamaker = false;
-  double min_delta_bic = 10.0;
+  double min_delta_bic = diagnose::Options{}.min_delta_bic;
 };
 
 int run_plot_diagnose(const DiagnosePlotOptions& o) {
@@ -217,7 +217,7 @@ void add_plot_model_subcommands(CLI::App& plot) {
     sub->add_option("--candidates", o->candidates, "Comma-separated candidate effects (as `afm diagnose`)");
     sub->add_option("--hamaker", o->hamaker, "Known Hamaker constant, e.g. 0.111e-20J (overrides the file)");
     sub->add_flag("--fit-hamaker", o->fit_hamaker, "Let the Hamaker constant vary");
-    sub->add_option("--min-delta-bic", o->min_delta_bic, "BIC decrease an effect must bring (default 10)");
+    sub->add_option("--min-delta-bic", o->min_delta_bic, "Also demand this BIC decrease of an accepted effect (default 0: off)");
     sub->footer(kExitCodesHelp);
     set_action(sub, [o] { return run_plot_diagnose(*o); });
   }

@@ -12,12 +12,15 @@
 // 3. Candidates: each effect has parameters with physical bounds; each is fitted added to
 //    the current model (coarse grid, bounded Nelder-Mead, Levenberg-Marquardt polish with
 //    Ceres), with 95 % profile-likelihood intervals (robust to the curve's jumps).
-// 4. Choose: the candidate that lowers BIC most, by more than Options::min_delta_bic, and
-//    shrinks the residual in the region where it sat; repeat until none passes.
+// 4. Choose: among the candidates that pass a likelihood-ratio test at the false-alarm
+//    rate Options::false_alarm (on the effective sample count, Bonferroni over the forms
+//    tried) and shrink the residual in the region where it sat, the one of lowest BIC;
+//    repeat until none passes.
 #pragma once
 
 #include <array>
 #include <cstddef>
+#include <functional>
 #include <limits>
 #include <map>
 #include <span>
@@ -58,6 +61,9 @@ struct Step {
   std::string effect;
   std::vector<Parameter> parameters;
   double delta_bic = 0.0;     ///< BIC(after) - BIC(before), negative = better
+  double likelihood_ratio = 0.0;   ///< n_eff ln(RSS before / RSS after) of the accepted trial
+  double lr_threshold = 0.0;       ///< chi^2(k) quantile at 1 - false_alarm / forms tried
+  double effective_samples = 0.0;  ///< n (1 - rho1) / (1 + rho1) of the trial's residual
   Gap gap_after;
   Region region = Region::approach_far;  ///< where the residual sat before this step
   std::string signature;                 ///< what pointed to the effect
@@ -83,7 +89,11 @@ struct Unresolved {
 struct Options {
   std::vector<std::string> candidates;  ///< empty: all_candidates() that suit the environment
   bool fit_hamaker = false;
-  double min_delta_bic = 10.0;
+  /// Probability that one step names an effect that is not there (likelihood-ratio test,
+  /// Bonferroni over the forms tried in the step; docs/diagnose.md "Acceptance").
+  double false_alarm = 0.01;
+  /// Extra demand, off at 0: the accepted candidate must also lower the BIC by more.
+  double min_delta_bic = 0.0;
   std::size_t max_steps = 4;
   double near_field_m = 30e-9;          ///< approach near field before the contact point
   std::size_t grid_points = 10;         ///< coarse grid per parameter before refinement
@@ -92,6 +102,9 @@ struct Options {
   std::size_t model_points = 2000;      ///< samples of each simulated curve at most (interpolated)
   /// Base contact rigid (hard wall) instead of the elastic contact of the stated moduli.
   bool rigid_contact = false;
+  /// Progress of the stages (fraction 0..1 of max_steps steps; what runs: "base model",
+  /// "step 1: capillary (kelvin) 3/12", ...), e.g. for a progress line; empty: none.
+  std::function<void(double fraction, const std::string& stage)> progress{};
   void validate() const;
 };
 
@@ -100,6 +113,7 @@ struct Trial {
   std::string effect;
   std::string form;                  ///< the form fitted (each form is one trial)
   double delta_bic = 0.0;
+  double likelihood_ratio = 0.0, lr_threshold = 0.0, effective_samples = 0.0;  ///< as in Step
   double region_rms_after_nN = 0.0;  ///< in the region where the residual sat
   bool accepted = false;
   std::string reason;                ///< why accepted or not

@@ -11,6 +11,9 @@
 #include <cmath>
 #include <functional>
 #include <limits>
+#include <optional>
+#include <string>
+
 #include <fmt/format.h>
 
 #include "afm/error.hpp"
@@ -43,6 +46,9 @@ void Options::validate() const {
       throw InvalidArgument("diagnose: unknown candidate '" + c + "' (known: " + list + ")");
     }
   }
+  if (!(false_alarm > 0.0 && false_alarm < 1.0))
+    throw InvalidArgument("diagnose::Options::false_alarm = " + std::to_string(false_alarm) +
+                          ". Violated constraint: 0 < false_alarm < 1");
   if (!(min_delta_bic >= 0.0))
     throw InvalidArgument("diagnose::Options::min_delta_bic = " + std::to_string(min_delta_bic) +
                           ". Violated constraint: min_delta_bic >= 0");
@@ -94,6 +100,9 @@ const ParamDef* at_bound_parameter(const Term& t) {
   return nullptr;
 }
 
+std::optional<std::string> undetermined(const std::string& effect, const Parameter& p);
+std::string double_layer_sign_note(const Step& st);
+
 // The verdict (explained: systematic gap after <= 2 x the noise floor; partly_explained:
 // effects named and the gap shrank but more is left; unexplained), the region that still
 // disagrees most, and the warnings on the named parameters: a 95 % interval over most of
@@ -114,16 +123,9 @@ void add_verdict(Result& res) {
                                    res.verdict, sys1, sys0, noise, to_string(res.verdict_region),
                                    res.final.region_rms_nN[ri], res.final.region_points[ri]);
   }
-  for (const auto& st : res.steps)
+  for (const auto& st : res.steps) {
     for (const auto& p : st.parameters) {
-      const bool log = p.log_scale && p.lower > 0.0;
-      const double span = log ? std::log10(p.upper / p.lower) : p.upper - p.lower;
-      const double width = log ? std::log10(std::max(p.high95, p.low95 * (1 + 1e-12)) / std::max(p.low95, 1e-300))
-                               : p.high95 - p.low95;
-      if (std::isfinite(width) && width > 0.5 * span)
-        res.warnings.push_back(fmt::format("{}.{}: not determined by this curve (95 % interval {:.4g} .. {:.4g} spans "
-                                           "{:.0f} % of its range)",
-                                           st.effect, p.name, p.low95, p.high95, 100.0 * width / span));
+      if (const auto w = undetermined(st.effect, p)) res.warnings.push_back(*w);
       if (p.value < 0.0 && p.name == "slope")
         res.warnings.push_back(fmt::format("{}.slope = {:.4g} < 0: the deflection falls as z rises toward the sample "
                                            "(convention: deflection positive away from the sample)", st.effect, p.value));
@@ -131,6 +133,67 @@ void add_verdict(Result& res) {
         res.warnings.push_back(fmt::format("{}.deflection_rate = {:.4g} m/s < 0: the deflection drifts toward the "
                                            "sample (convention: deflection positive away from the sample)", st.effect, p.value));
     }
+    if (st.effect == "double_layer") res.notes.push_back(double_layer_sign_note(st));
+  }
+}
+
+// "Not determined by this curve" (docs/diagnose.md "Honest verdicts"): a 95 % interval over
+// more than half the parameter's range (in decades for a log parameter), or much wider than
+// the value: for a log parameter an interval spanning more than a factor 10 (the value is
+// not known to within a factor ~3 either way), for a linear one a half-width above |value|
+// (the interval holds 0 and the opposite sign). A phase has no scale: only the first rule.
+std::optional<std::string> undetermined(const std::string& effect, const Parameter& p) {
+  const bool log = p.log_scale && p.lower > 0.0;
+  const double span = log ? std::log10(p.upper / p.lower) : p.upper - p.lower;
+  const double width = log ? std::log10(std::max(p.high95, p.low95 * (1 + 1e-12)) / std::max(p.low95, 1e-300))
+                           : p.high95 - p.low95;
+  if (!std::isfinite(width)) return std::nullopt;
+  if (width > 0.5 * span)
+    return fmt::format("{}.{}: not determined by this curve (95 % interval {:.4g} .. {:.4g} spans {:.0f} % of its range)",
+                       effect, p.name, p.low95, p.high95, 100.0 * width / span);
+  if (log && width > 1.0)
+    return fmt::format("{}.{} = {:.4g}: not determined by this curve (95 % interval {:.4g} .. {:.4g}, a factor {:.3g})",
+                       effect, p.name, p.value, p.low95, p.high95, p.high95 / p.low95);
+  const bool angle = p.name.find("_rad") != std::string::npos;
+  if (!log && !angle && 0.5 * width > std::fabs(p.value))
+    return fmt::format("{}.{} = {:.4g}: not determined by this curve (95 % interval {:.4g} .. {:.4g} is wider than "
+                       "the value and holds 0)", effect, p.name, p.value, p.low95, p.high95);
+  return std::nullopt;
+}
+
+// The sign convention of a fitted double layer: the force of two surfaces depends on the
+// product of their potentials (psi^2, or tanh(e psi1/4kT) tanh(e psi2/4kT)), so a curve
+// gives the relative sign, never the absolute one. surface_potential_V is |psi|.
+std::string double_layer_sign_note(const Step& st) {
+  double psi = 0.0;
+  for (const auto& p : st.parameters)
+    if (p.name == "surface_potential_V") psi = p.value;
+  const bool opposite = st.form.find("opposite") != std::string::npos;
+  return opposite ? fmt::format("double_layer ({}): sign convention: surface_potential_V = {:.3g} V is |psi|; tip and "
+                                "sample carry opposite signs (attractive), and which of them is positive the curve "
+                                "cannot tell", st.form, psi)
+                  : fmt::format("double_layer ({}): sign convention: surface_potential_V = {:.3g} V is |psi| of both "
+                                "surfaces, of the same sign (repulsive); the force is even in psi, so a pair at -{:.3g} V "
+                                "fits as +{:.3g} V: the curve does not give the sign", st.form, psi, psi, psi);
+}
+
+// The likelihood-ratio test of one candidate fit against the model without it (RSS
+// base_rss): LR = n_eff ln(base_rss / rss) (2 x the log-likelihood gain of a Gaussian fit
+// with the scale profiled out), n_eff the effective sample count of the candidate's
+// prewhitened residual (its lag-1 autocorrelation: a residual still correlated after the
+// AR(1) prewhitening, a systematic misfit or noise the AR(1) model misses, holds fewer
+// independent samples), against the chi^2(dk) quantile at 1 - alpha / tests.
+struct Decision {
+  double lr = 0.0, threshold = 0.0, n_eff = 0.0;
+};
+Decision decide(const Evaluator& ev, const FitOutcome& fit, double base_rss, std::size_t dk, std::size_t tests,
+                const Options& o) {
+  Decision d;
+  const auto st = ev.residual_stats(fit.model);
+  d.n_eff = effective_samples(st.used, st.lag1);
+  d.lr = fit.rss > 0.0 && base_rss > fit.rss ? d.n_eff * std::log(base_rss / fit.rss) : 0.0;
+  d.threshold = lr_threshold(o.false_alarm, tests, dk);
+  return d;
 }
 
 // Appends the model of the current stage (first curve) to res.stage_parameters/effects.
@@ -158,6 +221,10 @@ Result diagnose(std::span<const ForceCurve> measured, const Options& options) {
                                     no_speed, measured.size(), kAssumedSpeed_m_per_s / 1e-6));
   const bool liquid = curves.front().liquid;
   res.base_model = curves.front().assumptions;
+  auto progress = [&](double fraction, const std::string& stage) {
+    if (options.progress) options.progress(std::clamp(fraction, 0.0, 1.0), stage);
+  };
+  progress(0.0, "base model");
   // Noise of the force residual (nN rms per sample) over the batch.
   double noise_nN = 0.0;
   for (const auto& p : curves) noise_nN += (p.noise_m * p.k * 1e9) * (p.noise_m * p.k * 1e9);
@@ -211,8 +278,15 @@ Result diagnose(std::span<const ForceCurve> measured, const Options& options) {
     const CandidateDef* best_def = nullptr;
     FitOutcome best_fit;
     double best_dbic = 0.0;
+    Decision best_decision;
     Gap best_gap;
+    const double steps_total = static_cast<double>(options.max_steps);
+    std::size_t tried = 0;
     for (const CandidateDef* d : remaining) {
+      const std::size_t ti = tried++;
+      progress((static_cast<double>(step) + 0.8 * static_cast<double>(ti) / static_cast<double>(remaining.size())) /
+                   steps_total,
+               fmt::format("step {}: {} ({}) {}/{}", step + 1, d->name, d->form, ti + 1, remaining.size()));
       // Coarse grid over the candidate's parameters (the rest held), then refinement of all.
       Model trial = model;
       trial.terms.push_back({d, std::vector<double>(d->params.size(), 0.0)});
@@ -247,24 +321,36 @@ Result diagnose(std::span<const ForceCurve> measured, const Options& options) {
       const Gap g = gap_of(ev, fit.model);
       t.delta_bic = dbic;
       t.region_rms_after_nN = g.region_rms_nN[static_cast<std::size_t>(where)];
+      // The decision (docs/diagnose.md "Acceptance"): a likelihood-ratio test at the stated
+      // false-alarm rate on the effective sample count of the candidate's residual.
+      const Decision dec = decide(ev, fit, base_rss, np, remaining.size(), options);
+      t.likelihood_ratio = dec.lr;
+      t.lr_threshold = dec.threshold;
+      t.effective_samples = dec.n_eff;
       // ... and the gap over the whole curve must not grow: an effect that lowers the
       // (prewhitened) RSS while the force gap rises explains nothing (a ripple fitted to the
       // numerical residue of a noise-free curve, AR(1) phi 0.98, did).
       const bool shrinks = t.region_rms_after_nN < 0.95 * where_rms && g.rms_nN <= current_gap.rms_nN;
-      if (!(dbic < -options.min_delta_bic)) t.reason = fmt::format("BIC lowered by {:.1f}, not by more than {:.0f}", -dbic, options.min_delta_bic);
+      const bool bic_ok = !(options.min_delta_bic > 0.0) || dbic < -options.min_delta_bic;
+      const bool significant = dec.lr > dec.threshold && bic_ok;
+      if (!(dec.lr > dec.threshold))
+        t.reason = fmt::format("likelihood ratio {:.1f} on {:.0f} effective samples, not above {:.1f} (false-alarm rate "
+                               "{:.3g} over {} forms)", dec.lr, dec.n_eff, dec.threshold, options.false_alarm, remaining.size());
+      else if (!bic_ok) t.reason = fmt::format("BIC lowered by {:.1f}, not by more than {:.0f}", -dbic, options.min_delta_bic);
       else if (!shrinks) t.reason = fmt::format("does not shrink the residual in {} (or the whole gap grows)", to_string(where));
       else t.reason = "passes";
       const ParamDef* bound = at_bound_parameter(fit.model.terms.back());
       if (bound != nullptr) {
         const double v = to_physical(*bound, fit.model.terms.back().u[static_cast<std::size_t>(bound - d->params.data())]);
-        if (dbic < -options.min_delta_bic && shrinks)
+        if (significant && shrinks)
           res.unresolved.push_back({d->name, d->form, bound->name, where,
                                     fmt::format("{} = {:.4g} at a bound of its range [{:.4g}, {:.4g}]", bound->name, v,
                                                 bound->lo, bound->hi)});
         t.reason = fmt::format("not named: {} = {:.4g} at a bound of its range", bound->name, v);
       }
-      if (bound == nullptr && dbic < -options.min_delta_bic && shrinks && (best_def == nullptr || dbic < best_dbic)) {
+      if (bound == nullptr && significant && shrinks && (best_def == nullptr || dbic < best_dbic)) {
         best_def = d;
+        best_decision = dec;
         best_fit = fit;
         best_dbic = dbic;
         best_gap = g;
@@ -278,6 +364,8 @@ Result diagnose(std::span<const ForceCurve> measured, const Options& options) {
       }
     res.trials.push_back(trials);
     if (best_def == nullptr) break;
+    progress((static_cast<double>(step) + 0.8) / steps_total,
+             fmt::format("step {}: {} ({}): refit and intervals", step + 1, best_def->name, best_def->form));
     // The winner's fit, continued with the restart (smaller steps) that the trials skip.
     {
       const FitOutcome f = fit_model(ev, best_fit.model, options.max_evaluations * best_def->params.size());
@@ -345,6 +433,9 @@ Result diagnose(std::span<const ForceCurve> measured, const Options& options) {
     st.effect = best_def->name;
     st.form = best_def->form;
     st.delta_bic = best_dbic;
+    st.likelihood_ratio = best_decision.lr;
+    st.lr_threshold = best_decision.threshold;
+    st.effective_samples = best_decision.n_eff;
     st.region = where;
     st.signature = describe(where, mean_where, current_gap.pulloff_error_pct);
     // Parameters with their 95 % intervals, of every term (the earlier ones were refitted
@@ -455,6 +546,7 @@ Result diagnose(std::span<const ForceCurve> measured, const Options& options) {
     res.unresolved = kept;
   }
   add_verdict(res);
+  progress(1.0, "done");
   res.wall_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   return res;
 }

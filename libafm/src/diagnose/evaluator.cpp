@@ -181,15 +181,49 @@ std::vector<double> Evaluator::model_on_grid(std::size_t c, const Run& r, std::a
   std::vector<double> out(p.z.size());
   if (usable != nullptr) usable->assign(p.z.size(), 1);
   std::size_t hint_app = 0, hint_ret = 0;
+  const auto jumps_app = jump_intervals(*app), jumps_ret = jump_intervals(*ret);
   for (std::size_t i = 0; i < p.z.size(); ++i) {
     const bool approach = i < p.n_app;
     double v, g;
     sample(approach ? *app : *ret, p.z[i] - al[0], approach, v, g, approach ? &hint_app : &hint_ret);
     out[i] = v + al[1] + r.artefact(p, i);
-    // Straddling a jump of the model (slope steeper than any branch) or of the data.
-    if (usable != nullptr && (std::fabs(g) > 3.0 || p.at_jump[i])) (*usable)[i] = 0;
+    // Beside a jump of the model (within one measured spacing) or of the data.
+    if (usable != nullptr &&
+        (p.at_jump[i] || near_jump(approach ? jumps_app : jumps_ret, p.z[i] - al[0], spacing_at(p, i))))
+      (*usable)[i] = 0;
   }
   return out;
+}
+
+// The z intervals (model frame) of segment s where the model is steeper than any stable
+// branch away from a jump: |dd/dz| = |F'| / (k - F') is below 1 on every contact branch
+// (F' < 0) and exceeds 1 only where F' > k/2, on the way into the saddle-node where the
+// branch ends (the snap-in, the snap-off, a JKR neck's end). Consecutive steep intervals
+// are merged.
+std::vector<std::pair<double, double>> jump_intervals(const Segment& s) {
+  std::vector<std::pair<double, double>> out;
+  for (std::size_t j = 1; j < s.z_m.size(); ++j) {
+    const double dz = std::fabs(s.z_m[j] - s.z_m[j - 1]);
+    if (!(std::fabs(s.deflection[j] - s.deflection[j - 1]) > dz)) continue;
+    const double lo = std::min(s.z_m[j], s.z_m[j - 1]), hi = std::max(s.z_m[j], s.z_m[j - 1]);
+    if (!out.empty() && lo <= out.back().second + 1e-15) out.back().second = std::max(out.back().second, hi);
+    else out.emplace_back(lo, hi);
+  }
+  return out;
+}
+
+bool near_jump(const std::vector<std::pair<double, double>>& jumps, double z, double h) {
+  return std::any_of(jumps.begin(), jumps.end(),
+                     [&](const auto& j) { return z + h >= j.first && z - h <= j.second; });
+}
+
+// The larger spacing of measured sample i to its neighbours in its segment.
+double spacing_at(const Prepared& p, std::size_t i) {
+  const std::size_t b = i < p.n_app ? 0 : p.n_app, e = i < p.n_app ? p.n_app : p.z.size();
+  double h = 0.0;
+  if (i > b) h = std::fabs(p.z[i] - p.z[i - 1]);
+  if (i + 1 < e) h = std::max(h, std::fabs(p.z[i + 1] - p.z[i]));
+  return h;
 }
 
 // Normalised residuals (measured - model) / sigma of curve c.
@@ -219,6 +253,27 @@ double Evaluator::rss(const Model& m) const {
     for (double x : r) s += x * x;
   }
   return s;
+}
+
+Evaluator::ResidualStats Evaluator::residual_stats(const Model& m) const {
+  double s01 = 0.0, s00 = 0.0, s11 = 0.0;
+  ResidualStats out;
+  for (std::size_t c = 0; c < curves->size(); ++c) {
+    const Prepared& p = (*curves)[c];
+    std::vector<double> r(p.z.size());
+    residuals(m, c, r.data());
+    std::vector<char> use;
+    (void)model_on_grid(c, simulate(m, c), nullptr, &use, &m);
+    out.used += static_cast<std::size_t>(std::count(use.begin(), use.end(), char{1}));
+    for (std::size_t i = 1; i < p.z.size(); ++i) {
+      if (i == p.n_app || !use[i] || !use[i - 1]) continue;
+      s01 += r[i] * r[i - 1];
+      s00 += r[i - 1] * r[i - 1];
+      s11 += r[i] * r[i];
+    }
+  }
+  out.lag1 = s00 > 0.0 && s11 > 0.0 ? s01 / std::sqrt(s00 * s11) : 0.0;
+  return out;
 }
 
 std::size_t total_points(const std::vector<Prepared>& curves) {

@@ -8,6 +8,7 @@
 #include <string_view>
 
 #include <ceres/ceres.h>
+#include <gsl/gsl_cdf.h>
 
 #include "afm/error.hpp"
 #include "afm/forces.hpp"
@@ -28,6 +29,16 @@ std::size_t free_parameters(const Model& m, std::size_t curves) {
 double bic(double rss, std::size_t n, std::size_t k) {
   return static_cast<double>(n) * std::log(std::max(rss, 1e-300) / static_cast<double>(n)) +
          static_cast<double>(k) * std::log(static_cast<double>(n));
+}
+
+double effective_samples(std::size_t n, double rho) {
+  const double r = std::clamp(rho, 0.0, 0.99);
+  return static_cast<double>(n) * (1.0 - r) / (1.0 + r);
+}
+
+double lr_threshold(double alpha, std::size_t tests, std::size_t dk) {
+  return gsl_cdf_chisq_Qinv(alpha / static_cast<double>(std::max<std::size_t>(tests, 1)),
+                            static_cast<double>(std::max<std::size_t>(dk, 1)));
 }
 
 // ---------------------------------------------------------------- Ceres fit

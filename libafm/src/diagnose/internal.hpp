@@ -177,9 +177,21 @@ struct Evaluator {
   // Normalised residuals (measured - model) / sigma of curve c, prewhitened for AR(1) noise.
   void residuals(const Model& m, std::size_t c, double* r) const;
   double rss(const Model& m) const;
+  // Lag-1 autocorrelation of the prewhitened residuals of m over the usable samples
+  // (pairs within a segment), and the number of usable samples.
+  struct ResidualStats {
+    double lag1 = 0.0;
+    std::size_t used = 0;
+  };
+  ResidualStats residual_stats(const Model& m) const;
 };
 
 std::size_t total_points(const std::vector<Prepared>& curves);
+// The model's jumps (z intervals of segment s steeper than any stable branch, |dd/dz| > 1),
+// whether z lies within h of one, and the measured spacing around sample i.
+std::vector<std::pair<double, double>> jump_intervals(const Segment& s);
+bool near_jump(const std::vector<std::pair<double, double>>& jumps, double z, double h);
+double spacing_at(const Prepared& p, std::size_t i);
 // Approach and retract segments of curve p with the given deflection on its measured grid.
 std::vector<Segment> segments_on_grid(const Prepared& p, const std::vector<double>& deflection);
 Gap gap_of(const Evaluator& ev, const Model& m, std::vector<ForceCurve>* model_curves = nullptr);
@@ -193,6 +205,14 @@ double mean_residual(const Evaluator& ev, const Model& m, Region region);
 std::size_t free_parameters(const Model& m, std::size_t curves);
 // BIC (Schwarz 1978) of a least-squares fit with n (prewhitened) residuals and k free parameters.
 double bic(double rss, std::size_t n, std::size_t k);
+
+// Effective number of independent samples of n residuals with lag-1 autocorrelation rho
+// (AR(1); Bartlett 1946): n (1 - rho) / (1 + rho), rho clamped to [0, 0.99].
+double effective_samples(std::size_t n, double rho);
+// Threshold of the likelihood-ratio test of one candidate form with dk parameters: the
+// chi^2(dk) quantile at 1 - alpha / tests (Wilks 1938; Bonferroni over the forms tried in
+// one step), so a step names an effect that is not there with probability <= alpha.
+double lr_threshold(double alpha, std::size_t tests, std::size_t dk);
 
 struct FitOutcome {
   Model model;
