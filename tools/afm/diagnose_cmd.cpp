@@ -109,6 +109,19 @@ nlohmann::json result_json(const diagnose::Result& r, const std::string& file) {
                           {"region", diagnose::to_string(u.region)}, {"reason", u.reason}});
   j["unresolved"] = unresolved;
   j["warnings"] = r.warnings;
+  // Every candidate form fitted at each step, with its test and why it was or was not named.
+  nlohmann::json trials = nlohmann::json::array();
+  for (const auto& step : r.trials) {
+    nlohmann::json ts = nlohmann::json::array();
+    for (const auto& t : step)
+      ts.push_back({{"effect", t.effect}, {"form", t.form}, {"delta_bic", number_or_null(t.delta_bic)},
+                    {"likelihood_ratio", number_or_null(t.likelihood_ratio)},
+                    {"lr_threshold", number_or_null(t.lr_threshold)},
+                    {"effective_samples", number_or_null(t.effective_samples)}, {"accepted", t.accepted},
+                    {"reason", t.reason}});
+    trials.push_back(ts);
+  }
+  j["trials"] = trials;
   j["simulations"] = r.simulations;
   j["wall_s"] = r.wall_s;
   return j;

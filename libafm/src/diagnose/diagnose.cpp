@@ -185,13 +185,19 @@ std::string double_layer_sign_note(const Step& st) {
 // independent samples), against the chi^2(dk) quantile at 1 - alpha / tests.
 struct Decision {
   double lr = 0.0, threshold = 0.0, n_eff = 0.0;
+  // The same ratio on every usable sample (no correlation correction): a fit pinned at a
+  // bound leaves a correlated residual, so its n_eff is small although it tried to fix
+  // a real disagreement; `unresolved` lists it when this one passes.
+  double lr_uncorrected = 0.0;
 };
 Decision decide(const Evaluator& ev, const FitOutcome& fit, double base_rss, std::size_t dk, std::size_t tests,
                 const Options& o) {
   Decision d;
   const auto st = ev.residual_stats(fit.model);
   d.n_eff = effective_samples(st.used, st.lag1);
-  d.lr = fit.rss > 0.0 && base_rss > fit.rss ? d.n_eff * std::log(base_rss / fit.rss) : 0.0;
+  const double gain = fit.rss > 0.0 && base_rss > fit.rss ? std::log(base_rss / fit.rss) : 0.0;
+  d.lr = d.n_eff * gain;
+  d.lr_uncorrected = static_cast<double>(st.used) * gain;
   d.threshold = lr_threshold(o.false_alarm, tests, dk);
   return d;
 }
@@ -342,7 +348,7 @@ Result diagnose(std::span<const ForceCurve> measured, const Options& options) {
       const ParamDef* bound = at_bound_parameter(fit.model.terms.back());
       if (bound != nullptr) {
         const double v = to_physical(*bound, fit.model.terms.back().u[static_cast<std::size_t>(bound - d->params.data())]);
-        if (significant && shrinks)
+        if (dec.lr_uncorrected > dec.threshold && bic_ok && shrinks)
           res.unresolved.push_back({d->name, d->form, bound->name, where,
                                     fmt::format("{} = {:.4g} at a bound of its range [{:.4g}, {:.4g}]", bound->name, v,
                                                 bound->lo, bound->hi)});

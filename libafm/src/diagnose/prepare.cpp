@@ -33,53 +33,70 @@ struct FarNoise {
   std::size_t n = 0;
 };
 
-FarNoise far_field_noise(const Prepared& p) {
+// One contiguous far-field run [b, e): scatter about a quadratic in z, and its lag-1 sums.
+struct RunNoise {
   double ss = 0.0, s01 = 0.0, s00 = 0.0;
   std::size_t n = 0;
-  auto run = [&](std::size_t b, std::size_t e) {
-    if (e < b + static_cast<std::size_t>(kMinBaselineSamples)) return;
-    // Least squares d = c0 + c1 x + c2 x^2, x = z scaled to [-1, 1] (normal equations).
-    const double z0 = p.z[b], z1 = p.z[e - 1];
-    const double mid = 0.5 * (z0 + z1), half = std::max(0.5 * std::fabs(z1 - z0), 1e-15);
-    double a[3][4] = {};
-    for (std::size_t i = b; i < e; ++i) {
-      const double x = (p.z[i] - mid) / half, f[3] = {1.0, x, x * x};
-      for (int r = 0; r < 3; ++r) {
-        for (int c = 0; c < 3; ++c) a[r][c] += f[r] * f[c];
-        a[r][3] += f[r] * p.d[i];
-      }
+};
+RunNoise run_noise(const Prepared& p, std::size_t b, std::size_t e) {
+  RunNoise out;
+  if (e < b + static_cast<std::size_t>(kMinBaselineSamples)) return out;
+  // Least squares d = c0 + c1 x + c2 x^2, x = z scaled to [-1, 1] (normal equations).
+  const double z0 = p.z[b], z1 = p.z[e - 1];
+  const double mid = 0.5 * (z0 + z1), half = std::max(0.5 * std::fabs(z1 - z0), 1e-15);
+  double a[3][4] = {};
+  for (std::size_t i = b; i < e; ++i) {
+    const double x = (p.z[i] - mid) / half, f[3] = {1.0, x, x * x};
+    for (int r = 0; r < 3; ++r) {
+      for (int c = 0; c < 3; ++c) a[r][c] += f[r] * f[c];
+      a[r][3] += f[r] * p.d[i];
     }
-    for (int c = 0; c < 3; ++c)  // Gauss-Jordan, the matrix is positive definite
-      for (int r = 0; r < 3; ++r) {
-        if (r == c || a[c][c] == 0.0) continue;
-        const double q = a[r][c] / a[c][c];
-        for (int k = 0; k < 4; ++k) a[r][k] -= q * a[c][k];
-      }
-    double prev = 0.0;
-    for (std::size_t i = b; i < e; ++i) {
-      const double x = (p.z[i] - mid) / half;
-      double fit = 0.0;
-      for (int c = 0; c < 3; ++c) fit += (a[c][c] != 0.0 ? a[c][3] / a[c][c] : 0.0) * (c == 0 ? 1.0 : c == 1 ? x : x * x);
-      const double r = p.d[i] - fit;
-      ss += r * r;
-      if (i > b) {
-        s01 += prev * r;
-        s00 += prev * prev;
-      }
-      prev = r;
-      ++n;
+  }
+  for (int c = 0; c < 3; ++c)  // Gauss-Jordan, the matrix is positive definite
+    for (int r = 0; r < 3; ++r) {
+      if (r == c || a[c][c] == 0.0) continue;
+      const double q = a[r][c] / a[c][c];
+      for (int k = 0; k < 4; ++k) a[r][k] -= q * a[c][k];
     }
-  };
+  double prev = 0.0;
+  for (std::size_t i = b; i < e; ++i) {
+    const double x = (p.z[i] - mid) / half;
+    double fit = 0.0;
+    for (int c = 0; c < 3; ++c) fit += (a[c][c] != 0.0 ? a[c][3] / a[c][c] : 0.0) * (c == 0 ? 1.0 : c == 1 ? x : x * x);
+    const double r = p.d[i] - fit;
+    out.ss += r * r;
+    if (i > b) {
+      out.s01 += prev * r;
+      out.s00 += prev * prev;
+    }
+    prev = r;
+    ++out.n;
+  }
+  return out;
+}
+
+// The far-field noise: the two runs pooled when their variances agree within a factor 2;
+// otherwise the quieter run alone (the other holds a force or a misplaced region border:
+// a retract "far field" that begins before the real snap-off; a drag curve in water had
+// 11 x the noise there). A factor 2 in variance is beyond the scatter of two estimates of
+// one noise at >= 20 effective samples each (F(20, 20) 95 % point: 2.1).
+FarNoise far_field_noise(const Prepared& p) {
   std::size_t e = 0;
   while (e < p.n_app && p.region[e] == Region::approach_far) ++e;
-  run(0, e);
+  RunNoise ra = run_noise(p, 0, e);
   std::size_t b = p.z.size();
   while (b > p.n_app && p.region[b - 1] == Region::retract_far) --b;
-  run(b, p.z.size());
+  RunNoise rr = run_noise(p, b, p.z.size());
+  if (ra.n > 0 && rr.n > 0) {
+    const double va = ra.ss / static_cast<double>(ra.n), vr = rr.ss / static_cast<double>(rr.n);
+    if (va > 2.0 * vr) ra = RunNoise{};
+    else if (vr > 2.0 * va) rr = RunNoise{};
+  }
   FarNoise out;
-  out.n = n;
-  if (n > 0) out.rms_m = std::sqrt(ss / static_cast<double>(n));
-  if (s00 > 0.0) out.phi = std::clamp(s01 / s00, 0.0, 0.98);
+  out.n = ra.n + rr.n;
+  if (out.n > 0) out.rms_m = std::sqrt((ra.ss + rr.ss) / static_cast<double>(out.n));
+  const double s00 = ra.s00 + rr.s00;
+  if (s00 > 0.0) out.phi = std::clamp((ra.s01 + rr.s01) / s00, 0.0, 0.98);
   return out;
 }
 
