@@ -177,8 +177,10 @@ std::string double_layer_sign_note(const Step& st) {
                                 "fits as +{:.3g} V: the curve does not give the sign", st.form, psi, psi, psi);
 }
 
-// The likelihood-ratio test of one candidate fit against the model without it (RSS
-// base_rss): LR = n_eff ln(base_rss / rss) (2 x the log-likelihood gain of a Gaussian fit
+// The likelihood-ratio test of one candidate fit against the model without it (`base`:
+// the current model or the fit with the candidate dropped, whichever fits better), both
+// over the samples usable in both (a fit that moves a model jump excludes other samples:
+// compared over its own samples, it "gained" what it left out): LR = n_eff ln(base_rss / rss) (2 x the log-likelihood gain of a Gaussian fit
 // with the scale profiled out), n_eff the effective sample count of the candidate's
 // prewhitened residual (its lag-1 autocorrelation: a residual still correlated after the
 // AR(1) prewhitening, a systematic misfit or noise the AR(1) model misses, holds fewer
@@ -190,12 +192,12 @@ struct Decision {
   // a real disagreement; `unresolved` lists it when this one passes.
   double lr_uncorrected = 0.0;
 };
-Decision decide(const Evaluator& ev, const FitOutcome& fit, double base_rss, std::size_t dk, std::size_t tests,
+Decision decide(const Evaluator& ev, const Model& fit, const Model& base, std::size_t dk, std::size_t tests,
                 const Options& o) {
   Decision d;
-  const auto st = ev.residual_stats(fit.model);
+  const auto st = ev.residual_stats(fit, &base);
   d.n_eff = effective_samples(st.used, st.lag1);
-  const double gain = fit.rss > 0.0 && base_rss > fit.rss ? std::log(base_rss / fit.rss) : 0.0;
+  const double gain = st.rss > 0.0 && st.rss_other > st.rss ? std::log(st.rss_other / st.rss) : 0.0;
   d.lr = d.n_eff * gain;
   d.lr_uncorrected = static_cast<double>(st.used) * gain;
   d.threshold = lr_threshold(o.false_alarm, tests, dk);
@@ -315,11 +317,15 @@ Result diagnose(std::span<const ForceCurve> measured, const Options& options) {
       // fitted to no effect (a drag coefficient at its lower bound, a drift of zero) is
       // not named for the refit of the others.
       double base_rss = current_rss;
+      Model base_model = model;
       if (!model.terms.empty()) {
         Model without = fit.model;
         without.terms.pop_back();
         try {
-          base_rss = std::min(base_rss, ev.rss(without));
+          if (const double r = ev.rss(without); r < base_rss) {
+            base_rss = r;
+            base_model = without;
+          }
         } catch (const Error&) {
         }
       }
@@ -329,7 +335,7 @@ Result diagnose(std::span<const ForceCurve> measured, const Options& options) {
       t.region_rms_after_nN = g.region_rms_nN[static_cast<std::size_t>(where)];
       // The decision (docs/diagnose.md "Acceptance"): a likelihood-ratio test at the stated
       // false-alarm rate on the effective sample count of the candidate's residual.
-      const Decision dec = decide(ev, fit, base_rss, np, remaining.size(), options);
+      const Decision dec = decide(ev, fit.model, base_model, np, remaining.size(), options);
       t.likelihood_ratio = dec.lr;
       t.lr_threshold = dec.threshold;
       t.effective_samples = dec.n_eff;

@@ -255,18 +255,26 @@ double Evaluator::rss(const Model& m) const {
   return s;
 }
 
-Evaluator::ResidualStats Evaluator::residual_stats(const Model& m) const {
+Evaluator::ResidualStats Evaluator::residual_stats(const Model& m, const Model* other) const {
   double s01 = 0.0, s00 = 0.0, s11 = 0.0;
   ResidualStats out;
   for (std::size_t c = 0; c < curves->size(); ++c) {
     const Prepared& p = (*curves)[c];
-    std::vector<double> r(p.z.size());
+    std::vector<double> r(p.z.size()), ro(other != nullptr ? p.z.size() : 0);
     residuals(m, c, r.data());
-    std::vector<char> use;
+    std::vector<char> use, use_other;
     (void)model_on_grid(c, simulate(m, c), nullptr, &use, &m);
-    out.used += static_cast<std::size_t>(std::count(use.begin(), use.end(), char{1}));
-    for (std::size_t i = 1; i < p.z.size(); ++i) {
-      if (i == p.n_app || !use[i] || !use[i - 1]) continue;
+    if (other != nullptr) {
+      residuals(*other, c, ro.data());
+      (void)model_on_grid(c, simulate(*other, c), nullptr, &use_other, other);
+      for (std::size_t i = 0; i < use.size(); ++i) use[i] = static_cast<char>(use[i] && use_other[i]);
+    }
+    for (std::size_t i = 0; i < p.z.size(); ++i) {
+      if (!use[i]) continue;
+      ++out.used;
+      out.rss += r[i] * r[i];
+      if (other != nullptr) out.rss_other += ro[i] * ro[i];
+      if (i == 0 || i == p.n_app || !use[i - 1]) continue;
       s01 += r[i] * r[i - 1];
       s00 += r[i - 1] * r[i - 1];
       s11 += r[i] * r[i];

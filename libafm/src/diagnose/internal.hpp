@@ -177,13 +177,15 @@ struct Evaluator {
   // Normalised residuals (measured - model) / sigma of curve c, prewhitened for AR(1) noise.
   void residuals(const Model& m, std::size_t c, double* r) const;
   double rss(const Model& m) const;
-  // Lag-1 autocorrelation of the prewhitened residuals of m over the usable samples
-  // (pairs within a segment), and the number of usable samples.
+  // Over the samples usable for m (and for `other`, when given): the lag-1
+  // autocorrelation of m's prewhitened residuals (pairs within a segment), the number of
+  // samples, and the RSS of m and of `other` on them.
   struct ResidualStats {
     double lag1 = 0.0;
     std::size_t used = 0;
+    double rss = 0.0, rss_other = 0.0;
   };
-  ResidualStats residual_stats(const Model& m) const;
+  ResidualStats residual_stats(const Model& m, const Model* other = nullptr) const;
 };
 
 std::size_t total_points(const std::vector<Prepared>& curves);
