@@ -68,3 +68,33 @@ TEST(Progress, QuietOrNotATerminalShowsNone) {
   EXPECT_EQ(r.err.find("ETA"), std::string::npos) << r.err;
   EXPECT_EQ(r.err.find('\r'), std::string::npos) << r.err;
 }
+
+namespace {
+// A simulated sharp tip in water with a double layer (afm simulate): its diagnosis fits
+// ~20 candidate forms per step, 2-5 s, so the line (shown after 1 s) appears.
+std::string diagnose_curve() {
+  const auto file = afm::test::temp_dir("progress_diagnose") / "dl.csv";
+  const auto r = afm::test::run_afm(
+      "simulate -o '" + file.string() +
+      "' --tip-radius 30 --hamaker 2 --spring-constant 0.1 --noise 0.05 --environment water --ionic-strength 0.001 "
+      "--double-layer --tip-potential -40 --sample-potential -40 --start-gap 60 --press-travel 30");
+  EXPECT_EQ(r.exit_code, 0) << r.err;
+  return file.string();
+}
+}  // namespace
+
+TEST(Progress, ADiagnosisShowsItsStageOnATerminalAndNothingWithQuiet) {
+  const std::string curve = diagnose_curve();
+  const std::string text = on_a_terminal("diagnose '" + curve + "' --hamaker 2e-20J");
+  const std::regex line(R"(\rafm diagnose \[[# ]{24}\] +(\d+) %, ETA [^,]+, [^:]+: step (\d+): ([a-z_]+) \(([a-z_]+)\))");
+  std::vector<int> percent;
+  for (std::sregex_iterator it(text.begin(), text.end(), line), end; it != end; ++it)
+    percent.push_back(std::stoi((*it)[1].str()));
+  ASSERT_GE(percent.size(), 3u) << text;
+  for (std::size_t i = 1; i < percent.size(); ++i) EXPECT_GE(percent[i], percent[i - 1]) << text;
+  EXPECT_EQ(text.rfind("\r\033[K"), text.size() - 4) << text;
+  EXPECT_EQ(on_a_terminal("diagnose '" + curve + "' --hamaker 2e-20J -q").find("ETA"), std::string::npos);
+  const auto r = afm::test::run_afm("diagnose '" + curve + "' --hamaker 2e-20J");  // stderr to a file
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  EXPECT_EQ(r.err.find("ETA"), std::string::npos) << r.err;
+}
