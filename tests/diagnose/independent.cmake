@@ -8,19 +8,20 @@
 # out (--no-shared), to stay inside its 1200 s timeout; its assertion is then on those 10.
 # Release: 70-120 s of CPU (generation + 44 diagnoses, two at a time), 40-60 s wall on an
 # idle 2-core machine; the 900 s timeout leaves room for a loaded one.
-# REGRESSION BASELINE, not the issue's target: the diagnosis gets 24/34 (71 %) right with
-# 1/6 controls named (branch diag14, 2026-12-22: the JKR contact law in the simulator and as
-# the contact_compliance form 'jkr' where the Tabor parameter leaves DMT (the two soft JKR
-# curves and i_pair_dl_drag now right), on top of the
-# linear-superposition double layer, the ripple, the exponential drift settling, the
-# probe's own drag, the trials without the Nelder-Mead restart and no effect named that
-# grows the whole gap; before: 21/34), so the test asserts >= 64 % (22/34, two curves of
-# margin below what was measured; >= 40 % on the 10-curve ASan subset, not re-measured)
-# and at most 1 control; the script prints that this is below issue 14's >= 90 % and 0
-# controls.
+# REGRESSION BASELINE, not the issue's target: the diagnosis gets 26/34 (76 %) right with
+# 0/6 controls named (branch diag14c, 2026-12-22: acceptance by a likelihood-ratio test at
+# a stated false-alarm rate of 0.01 per step on the effective sample count, samples beside
+# a model jump left out, far-field noise from the quieter far field; 27/34 on an
+# intermediate commit, 24/34 before the branch). The rate moved by one or two curves
+# between runs of the changes (pairs near the noise), so the test asserts >= 70 % (24/34,
+# two curves below what was measured) and no control with a named effect (measured 0/6,
+# and 2 of 60 controls of seeds 15-24 with bench/diagnose_false_alarm.py: a false alarm on
+# this seed's 6 would be a change, not chance, as the set is deterministic); >= 40 % on
+# the 10-curve ASan subset (not re-measured). The script prints that this is below issue
+# 14's >= 90 %.
 find_package(Python3 COMPONENTS Interpreter)
 if(Python3_Interpreter_FOUND)
-  set(independent_args --assert --min-rate 0.64 --max-control-fp 1 --work-dir ${CMAKE_CURRENT_BINARY_DIR}/diagnose_independent
+  set(independent_args --assert --min-rate 0.70 --max-control-fp 0 --work-dir ${CMAKE_CURRENT_BINARY_DIR}/diagnose_independent
       --shared ${AFM_SHARED_DIR}/data/validation/diagnose --jobs 2)
   set(independent_env "AFM_BIN=${PROJECT_BINARY_DIR}/bin/afm")
   set(independent_timeout 900)
