@@ -180,8 +180,9 @@ std::string double_layer_sign_note(const Step& st) {
 // The likelihood-ratio test of one candidate fit against the model without it (`base`:
 // the current model or the fit with the candidate dropped, whichever fits better), both
 // over the samples usable in both (a fit that moves a model jump excludes other samples:
-// compared over its own samples, it "gained" what it left out): LR = n_eff ln(base_rss / rss) (2 x the log-likelihood gain of a Gaussian fit
-// with the scale profiled out), n_eff the effective sample count of the candidate's
+// compared over its own samples, it "gained" what it left out): LR = n_eff
+// ln(RSS_base / RSS_fit) (2 x the log-likelihood gain of a Gaussian fit with the scale
+// profiled out; Wilks 1938), n_eff the effective sample count of the candidate's
 // prewhitened residual (its lag-1 autocorrelation: a residual still correlated after the
 // AR(1) prewhitening, a systematic misfit or noise the AR(1) model misses, holds fewer
 // independent samples), against the chi^2(dk) quantile at 1 - alpha / tests.
