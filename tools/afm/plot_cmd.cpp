@@ -1,4 +1,5 @@
 // afm plot KIND INPUT... -o FILE.svg|.png: publication figures through gnuplot.
+#include <algorithm>
 #include <memory>
 
 #include <fmt/format.h>
@@ -23,7 +24,7 @@ struct PlotCurveOptions {
   bool separation = false;
   bool no_markers = false;
   std::size_t curve = 0;
-  int width = 900, height = 600;
+  FigureSize size;
   bool fit = false;
   FitFlags fit_flags;
 };
@@ -38,7 +39,7 @@ int run_plot_curve(const PlotCurveOptions& o) {
     fo.force = o.force;
     fo.separation = o.separation;
     fo.annotate = !o.no_markers;
-    plot::RenderOptions ro{o.width, o.height};
+    const plot::RenderOptions ro = o.size.resolve(900, 600);
     if (o.fit) {
       render_output(fit_figure(*c, o.fit_flags.options()), o.output, ro);
       fmt::print("{}\n", o.output);
@@ -59,7 +60,7 @@ struct PlotPulloffOptions {
   std::size_t populations = 0;
   std::size_t bins = 0;
   bool deflection = false;
-  int width = 900, height = 600;
+  FigureSize size;
 };
 
 int run_plot_pulloff(const PlotPulloffOptions& o) {
@@ -87,13 +88,14 @@ int run_plot_pulloff(const PlotPulloffOptions& o) {
     report_errors(errors);
     throw InvalidArgument("plot pulloff: no group with an analysed curve to draw");
   }
-  plot::RenderOptions ro{o.width, o.height};
   if (mp.panels.size() == 1) {
-    render_output(mp.panels.front(), o.output, ro);
+    render_output(mp.panels.front(), o.output, o.size.resolve(900, 600));
   } else {
+    // Panels of at least 420 x 400 px by default (two rows of three: 1260 x 800).
     mp.cols = mp.panels.size() <= 3 ? mp.panels.size() : 3;
     mp.rows = (mp.panels.size() + mp.cols - 1) / mp.cols;
-    render_output(mp, o.output, ro);
+    render_output(mp, o.output,
+                  o.size.resolve(std::max(900, 420 * static_cast<int>(mp.cols)), std::max(600, 400 * static_cast<int>(mp.rows))));
   }
   fmt::print("{}\n", o.output);
   report_errors(errors);
@@ -104,7 +106,7 @@ struct PlotHamakerOptions {
   std::string data;
   std::string campaign_pulloff;
   std::string output;
-  int width = 1100, height = 600;
+  FigureSize size;
 };
 
 int run_plot_hamaker(const PlotHamakerOptions& o) {
@@ -112,7 +114,7 @@ int run_plot_hamaker(const PlotHamakerOptions& o) {
   ro.monte_carlo = false;  // the chart shows the GUM intervals of Tables 3.6/3.7
   const ThesisRun run = run_thesis(o.data, o.campaign_pulloff, ro);
   const auto bars = figures::hamaker_bars(run.data, run.report, run.campaign ? &*run.campaign : nullptr);
-  render_output(figures::hamaker_figure(bars), o.output, {o.width, o.height});
+  render_output(figures::hamaker_figure(bars), o.output, o.size.resolve(1100, 600));
   for (const auto& b : bars) {
     fmt::print("{}: DMT {:.2f} +- {:.2f}{}{} x 1e-20 J{}\n", b.label, b.dmt, b.dmt_u95,
                b.jkr ? fmt::format(", JKR {:.2f} +- {:.2f}", *b.jkr, b.jkr_u95.value_or(0.0)) : "",
@@ -129,7 +131,7 @@ struct PlotMapOptions {
   InputOptions in;
   std::string output;
   std::string quantity = "pulloff";
-  int width = 800, height = 700;
+  FigureSize size;
   FitFlags fit_flags;
 };
 
@@ -142,7 +144,7 @@ int run_plot_map(const PlotMapOptions& o) {
     report_errors(errors);
     throw Error("plot map: no force-map curve (with a grid position) in the input");
   }
-  render_output(map.heat_map(), o.output, {o.width, o.height});
+  render_output(map.heat_map(), o.output, o.size.resolve(800, 700));
   fmt::print("{} x {} map of {} curves\n", map.nx(), map.ny(), map.curves());
   if (const auto n = map.note(); !n.empty()) fmt::print("note: {}\n", n);
   fmt::print("{}\n", o.output);
@@ -167,8 +169,7 @@ void setup_plot(CLI::App& app) {
                   "x = tip-sample separation (z_c - z) + d, baseline subtracted (thesis Figs. 3.5/3.6)");
     sub->add_flag("--no-markers", o->no_markers, "Raw segments only (no pull-off analysis drawn)");
     sub->add_option("--curve", o->curve, "Curve of a multi-curve file (0-based)");
-    sub->add_option("--width", o->width, "Width in pixels");
-    sub->add_option("--height", o->height, "Height in pixels");
+    add_size_options(sub, o->size);
     sub->add_flag("--fit", o->fit,
                   "Force vs indentation with the fitted contact model and the fit range (afm fit's flags)");
     add_fit_flags(sub, o->fit_flags, o->in.tip_radius);
@@ -187,8 +188,7 @@ void setup_plot(CLI::App& app) {
     sub->add_option("--populations", o->populations, "Populations per group: 0 = auto (BIC), or 1..4");
     sub->add_option("--bins", o->bins, "Histogram bins (0: max of Sturges and sqrt(n))");
     sub->add_flag("--deflection", o->deflection, "Plot the pull-off deflection even when forces are known");
-    sub->add_option("--width", o->width, "Width in pixels");
-    sub->add_option("--height", o->height, "Height in pixels");
+    add_size_options(sub, o->size);
     sub->footer("INPUT: curve files, or `afm pulloff --json` results (*.json).");
     set_action(sub, [o] { return run_plot_pulloff(*o); });
   }
@@ -200,8 +200,7 @@ void setup_plot(CLI::App& app) {
     sub->add_option("--data", o->data, "Folder with the thesis CSVs (default: data/thesis of the sources)");
     sub->add_option("--campaign-pulloff", o->campaign_pulloff,
                     "An `afm pulloff --json` result of data/thesis-campaign/: add its DMT values");
-    sub->add_option("--width", o->width, "Width in pixels");
-    sub->add_option("--height", o->height, "Height in pixels");
+    add_size_options(sub, o->size);
     set_action(sub, [o] { return run_plot_hamaker(*o); });
   }
   {
@@ -214,8 +213,7 @@ void setup_plot(CLI::App& app) {
                     "pulloff, deflection, snap-in, work, slope, or from a fit per curve (afm fit's flags): "
                     "modulus, work-of-adhesion")
         ->capture_default_str();
-    sub->add_option("--width", o->width, "Width in pixels");
-    sub->add_option("--height", o->height, "Height in pixels");
+    add_size_options(sub, o->size);
     add_fit_flags(sub, o->fit_flags, o->in.tip_radius);
     set_action(sub, [o] { return run_plot_map(*o); });
   }

@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cctype>
+#include <cmath>
 #include <fstream>
 #include <iostream>
 #include <iterator>
@@ -163,6 +164,23 @@ ThesisRun run_thesis(const std::string& data_dir, const std::string& campaign_pu
     run.campaign = thesis::reproduce_from_inputs(run.data, rows, ro, "pull-off result " + campaign_pulloff, false);
   }
   return run;
+}
+
+plot::RenderOptions FigureSize::resolve(int dw, int dh) const {
+  plot::RenderOptions r{dw, dh, 1.0};
+  if (width > 0 && height > 0) {
+    r = {width, height, std::min(static_cast<double>(width) / dw, static_cast<double>(height) / dh)};
+  } else if (width > 0) {
+    r = {width, static_cast<int>(std::lround(static_cast<double>(dh) * width / dw)), static_cast<double>(width) / dw};
+  } else if (height > 0) {
+    r = {static_cast<int>(std::lround(static_cast<double>(dw) * height / dh)), height, static_cast<double>(height) / dh};
+  }
+  return r;
+}
+
+void add_size_options(CLI::App* sub, FigureSize& size) {
+  sub->add_option("--width", size.width, "Width in pixels (fonts scale with it; the height keeps the aspect ratio)");
+  sub->add_option("--height", size.height, "Height in pixels (fonts scale with it)");
 }
 
 CLI::Option* add_figure_output(CLI::App* sub, std::string& output, const std::string& name,

@@ -58,6 +58,15 @@ struct ThesisRun {
 ThesisRun run_thesis(const std::string& data_dir, const std::string& campaign_pulloff,
                      const thesis::ReproduceOptions& options);
 
+/// --width and --height of a figure (0: not given). Given one of them, the other keeps the
+/// figure kind's aspect ratio; the fonts scale with the size against the kind's default, so
+/// that a figure drawn larger for a paper keeps its proportions.
+struct FigureSize {
+  int width = 0, height = 0;
+  plot::RenderOptions resolve(int default_width, int default_height) const;
+};
+void add_size_options(CLI::App* sub, FigureSize& size);
+
 /// The figure output option (-o,--output, or `name`) of a command that draws: .svg, .png,
 /// .pdf or .eps, checked when the options are parsed, before any work is done.
 CLI::Option* add_figure_output(CLI::App* sub, std::string& output, const std::string& name = "-o,--output",

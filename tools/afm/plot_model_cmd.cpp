@@ -30,15 +30,11 @@ namespace {
 
 namespace ud = units::dim;
 
-struct Size {
-  int width = 0, height = 0;  ///< 0 = the figure kind's default
-  plot::RenderOptions with_defaults(int w, int h) const { return {width > 0 ? width : w, height > 0 ? height : h}; }
-};
+using Size = FigureSize;
 
 void add_output(CLI::App* sub, std::string& output, Size& size) {
   add_figure_output(sub, output)->required();
-  sub->add_option("--width", size.width, "Width in pixels");
-  sub->add_option("--height", size.height, "Height in pixels");
+  add_size_options(sub, size);
 }
 
 std::vector<std::string> comma_list(const std::string& s) {
@@ -75,13 +71,13 @@ int run_plot_friction(const FrictionPlotOptions& o) {
     fo.validate();
     const auto data = friction::read_load_series(o.load);
     const auto a = friction::fit_load_dependence(data, fo);
-    render_output(figures::friction_load(data, a, o.mark), o.output, o.size.with_defaults(900, 600));
+    render_output(figures::friction_load(data, a, o.mark), o.output, o.size.resolve(900, 600));
   } else {
     const friction::SetpointOptions so = o.setpoint.fit_options();
     const friction::SetpointReadOptions ro = o.setpoint.read_options();
     const auto s = friction::read_setpoint_series(o.series, ro);
     const auto r = friction::analyze_setpoints(s, so);
-    render_output(figures::friction_setpoint(s, r), o.output, o.size.with_defaults(1200, 520));
+    render_output(figures::friction_setpoint(s, r), o.output, o.size.resolve(1200, 520));
   }
   fmt::print("{}\n", o.output);
   return kOk;
@@ -107,7 +103,7 @@ int run_plot_dem(const DemPlotOptions& o) {
     ProgressLine bar("afm plot dem", !o.quiet);
     const auto st = dem::convergence_study(s, o.stiffness, [&bar](double f) { bar.update(f); });
     bar.finish();
-    render_output(figures::dem_convergence(st), o.output, o.size.with_defaults(900, 600));
+    render_output(figures::dem_convergence(st), o.output, o.size.resolve(900, 600));
     fmt::print("{}\n", o.output);
     return kOk;
   }
@@ -127,7 +123,7 @@ int run_plot_dem(const DemPlotOptions& o) {
   figures::DemFigureOptions fo;
   fo.force = o.force;
   render_output(figures::dem_curves(run.curve, qs, measured ? &*measured : nullptr, fo), o.output,
-               o.size.with_defaults(900, 600));
+               o.size.resolve(900, 600));
   fmt::print("{}\n", o.output);
   return kOk;
 }
@@ -161,7 +157,7 @@ int run_plot_diagnose(const DiagnosePlotOptions& o) {
     const auto r = diagnose::diagnose(*c, opts);
     const auto mp = figures::diagnosis(r);
     const int cols = static_cast<int>(mp.cols);
-    render_output(mp, o.output, o.size.with_defaults(std::max(900, 380 * cols), 720));
+    render_output(mp, o.output, o.size.resolve(std::max(900, 380 * cols), 720));
     fmt::print("{}\n", o.output);
     return kOk;
   }

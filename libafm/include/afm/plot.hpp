@@ -1,6 +1,6 @@
 // Figures. A Figure is data (series, markers, shaded regions, reference lines) with axis
 // labels that carry units; render() draws it through gnuplot (driven by a pipe with a
-// generated script and inline data) into SVG or PNG, chosen by the output's extension.
+// generated script and inline data) into SVG, PNG, PDF or EPS, chosen by the output's extension.
 // gnuplot is the reference plotting tool here: well kept, in Debian (gnuplot-nox), with
 // publication-quality SVG and cairo PNG terminals; nothing to hand-write.
 #pragma once
@@ -16,6 +16,10 @@ namespace afm::plot {
 
 enum class Style { line, points, linespoints, errorbars, boxes, steps };
 
+/// Point glyphs. A marker kind keeps its glyph in every figure (the pull-off is always a
+/// diamond), whatever other markers the figure has.
+enum class Shape { circle, triangle, inverted_triangle, diamond, square, filled_circle, filled_diamond };
+
 struct Series {
   std::string label;
   std::vector<double> x, y;
@@ -24,12 +28,15 @@ struct Series {
   std::string color;          ///< "#rrggbb"; empty: the default palette
   double width = 1.5;
   bool dashed = false;
+  Shape shape = Shape::filled_circle;  ///< points, linespoints, errorbars
+  double point_size = 0.6;             ///< points: gnuplot's `ps`
 };
 
 struct Marker {
   double x = 0, y = 0;
   std::string label;
   std::string color;  ///< empty: black
+  Shape shape = Shape::circle;
 };
 
 /// A shaded interval of x (vertical = true) or y.
@@ -62,6 +69,9 @@ struct Figure {
   /// Categorical x axis: tick labels at x = 0, 1, 2, ... (bar charts).
   std::vector<std::string> x_categories;
   std::string key = "top right";  ///< gnuplot key position, or "off"
+  /// Room around autoscaled data, as a fraction of the range on each side (markers at the
+  /// extremes of the data, e.g. the pull-off minimum, are then not cut by the axis).
+  double pad = 0.0;
 };
 
 /// A scalar field on a regular grid (force maps). values[iy * nx + ix]; NaN = no data.
@@ -82,7 +92,14 @@ struct Multiplot {
 struct RenderOptions {
   int width_px = 900;
   int height_px = 600;
+  /// Text size relative to the terminal's default (svg 13 px, png 11 px, pdf/eps 10 pt);
+  /// the CLI scales it with --width/--height against the figure's default size.
+  double font_scale = 1.0;
 };
+
+/// Estimated width in px of `text` in a sans-serif font of `font_px` (per-character widths
+/// of Helvetica, rounded up; used to lay out ticks, titles and keys).
+double text_width_px(const std::string& text, double font_px);
 
 /// Draws into `out` (.svg, .png, .pdf or .eps). Throws afm::Error when gnuplot is missing (naming the
 /// package to install) or fails, InvalidArgument for an empty figure or missing labels.

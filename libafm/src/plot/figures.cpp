@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <cmath>
 #include <filesystem>
+#include <limits>
 
 #include <fmt/format.h>
 
@@ -23,6 +24,15 @@ const char* segment_color(SegmentKind k) {
   return "#555555";
 }
 
+// A gap in a drawn line after sample i (gnuplot does not join across an undefined point).
+// Called last per series, from the highest index down, so that earlier indices stay valid.
+void break_line(plot::Series& s, std::size_t i) {
+  if (i + 1 >= s.x.size()) return;
+  const double nan = std::numeric_limits<double>::quiet_NaN();
+  s.x.insert(s.x.begin() + static_cast<std::ptrdiff_t>(i + 1), nan);
+  s.y.insert(s.y.begin() + static_cast<std::ptrdiff_t>(i + 1), nan);
+}
+
 std::string curve_title(const ForceCurve& c, const CurveFigureOptions& o) {
   return !o.title.empty() ? o.title
          : !c.meta.source_file.empty() ? std::filesystem::path(c.meta.source_file).filename().string()
@@ -34,7 +44,10 @@ plot::Figure curve(const ForceCurve& c, const CurveFigureOptions& o) {
   plot::Figure f;
   f.title = curve_title(c, o);
   f.y_label = o.force ? "force F (nN)" : "cantilever deflection d (nm)";
-  f.key = "top left";
+  // Keys go where the curve is flat: vs z the contact line rises on the right, so top left;
+  // vs separation the contact is at s <= 0 on the left, so top right.
+  f.key = o.separation ? "top right" : "top left";
+  f.pad = 0.05;  // markers at the extremes (the pull-off minimum) stay inside the axes
   if (!o.annotate && !o.separation) {
     f.x_label = "piezo position z (nm), toward the sample";
     for (std::size_t i = 0; i < c.segments.size(); ++i) {
@@ -147,7 +160,7 @@ plot::Figure curve(const ForceCurve& c, const CurveFigureOptions& o) {
     const double zc = r.contact.z_m;
     const double x = o.separation ? 0.0 : zc;
     const double y = o.separation ? 0.0 : k * r.approach_baseline.at(zc);
-    f.markers.push_back({x * 1e9, y * 1e9, "contact point", "#000000"});
+    f.markers.push_back({x * 1e9, y * 1e9, "contact point", "#000000", plot::Shape::circle});
   }
   if (ia && r.snap_in_deflection_m && r.contact.found) {
     // The approach minimum before the contact index, as the analysis locates the snap-in.
@@ -167,7 +180,10 @@ plot::Figure curve(const ForceCurve& c, const CurveFigureOptions& o) {
         imin = i;
       }
     }
-    if (imin < n) f.markers.push_back({xy[*ia].x[imin] * 1e9, k * xy[*ia].y[imin] * 1e9, "snap-in", "#009E73"});
+    if (imin < n) {
+      f.markers.push_back({xy[*ia].x[imin] * 1e9, k * xy[*ia].y[imin] * 1e9, "snap-in", "#009E73", plot::Shape::triangle});
+      if (o.separation && imin > 0) break_line(f.series[*ia], imin - 1);
+    }
   }
   if (ir && r.snap_off_index && *r.snap_off_index < xy[*ir].x.size()) {
     const std::size_t i = *r.snap_off_index;
@@ -175,7 +191,10 @@ plot::Figure curve(const ForceCurve& c, const CurveFigureOptions& o) {
         r.pulloff_force_N ? fmt::format("pull-off {:.2f} nN", *r.pulloff_force_N * 1e9)
         : r.pulloff_deflection_m ? fmt::format("pull-off {:.2f} nm", *r.pulloff_deflection_m * 1e9)
                                  : std::string("snap-off");
-    f.markers.push_back({xy[*ir].x[i] * 1e9, k * xy[*ir].y[i] * 1e9, label, "#D55E00"});
+    f.markers.push_back({xy[*ir].x[i] * 1e9, k * xy[*ir].y[i] * 1e9, label, "#D55E00", plot::Shape::diamond});
+    // Vs separation the snap-off moves the tip by the jump in deflection: the two samples
+    // around it are not joined (a line would be a diagonal no tip travelled along).
+    if (o.separation) break_line(f.series[*ir], i);
   }
   return f;
 }

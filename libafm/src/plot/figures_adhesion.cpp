@@ -77,21 +77,24 @@ plot::Figure pulloff_figure(const PulloffDistribution& d, const PulloffFigureOpt
   f.title = !o.title.empty() ? o.title : "pull-off distribution: " + d.key;
   f.x_label = d.force ? "pull-off force F (nN)" : "pull-off deflection delta (nm)";
   f.y_label = "curves per bin (count)";
-  f.key = "below";  // the mean labels sit at the top of the plot area
+  // Every number is in the key below the plot (no label floats over the bars, where the
+  // means of close populations would overlap); the group is in the title.
+  f.key = "below";
   const std::size_t bins = d.counts.size();
   const double w = (d.bin_edges.back() - d.bin_edges.front()) / static_cast<double>(bins);
   plot::Series h;
-  h.label = fmt::format("{}: n = {}{}", d.key, d.values.size(),
-                        d.rejected > 0 ? fmt::format(" ({} rejected)", d.rejected) : "");
+  h.label = fmt::format("n = {}{}", d.values.size(), d.rejected > 0 ? fmt::format(" ({} rejected)", d.rejected) : "");
   h.style = plot::Style::boxes;
   h.color = "#999999";
+  double ymax = 0.0;
   for (std::size_t b = 0; b < bins; ++b) {
     h.x.push_back(0.5 * (d.bin_edges[b] + d.bin_edges[b + 1]) / unit);
     h.y.push_back(static_cast<double>(d.counts[b]));
+    ymax = std::max(ymax, h.y.back());
   }
   f.series.push_back(std::move(h));
 
-  // The fitted populations, scaled to counts per bin.
+  // The fitted populations, scaled to counts per bin, each with its mean +- 95 % in the key.
   const double n = static_cast<double>(d.values.size());
   double xlo = d.bin_edges.front(), xhi = d.bin_edges.back();
   for (const auto& p : d.mixture.populations) {
@@ -101,19 +104,23 @@ plot::Figure pulloff_figure(const PulloffDistribution& d, const PulloffFigureOpt
     }
   }
   const bool several = d.mixture.populations.size() > 1;
+  auto mean_text = [&](const stats::Summary& s) {
+    return fmt::format("mean {:.2f} ± {:.2f} {}", s.mean / unit, s.ci95 / unit, u);
+  };
   constexpr std::size_t kSamples = 200;
   for (std::size_t pi = 0; pi < d.mixture.populations.size(); ++pi) {
     const auto& p = d.mixture.populations[pi];
     if (!(p.fit_sd > 0.0)) continue;
     plot::Series s;
-    s.label = several ? fmt::format("population {} (Gaussian fit, weight {:.2f})", p.label, p.weight)
-                      : std::string("Gaussian fit");
+    s.label = several ? fmt::format("{} (weight {:.2f}): {}", p.label, p.weight, mean_text(p.summary))
+                      : "Gaussian fit; " + mean_text(d.summary);
     s.color = kPopColor[pi % 4];
     s.width = 2.0;
     for (std::size_t j = 0; j <= kSamples; ++j) {
       const double x = xlo + (xhi - xlo) * static_cast<double>(j) / kSamples;
       s.x.push_back(x / unit);
       s.y.push_back(p.weight * n * w * normal_pdf(x, p.fit_mean, p.fit_sd));
+      ymax = std::max(ymax, s.y.back());
     }
     f.series.push_back(std::move(s));
   }
@@ -133,20 +140,29 @@ plot::Figure pulloff_figure(const PulloffDistribution& d, const PulloffFigureOpt
     }
     f.series.push_back(std::move(s));
   }
-  // Mean +- 95 % of each population (one population: the group).
-  auto mean_band = [&](const std::string& name, const stats::Summary& s, std::size_t ci) {
-    f.lines.push_back({s.mean / unit, true,
-                       fmt::format("{}mean {:.2f} ± {:.2f} {}", name, s.mean / unit, s.ci95 / unit, u),
-                       kPopColor[ci % 4], false});
+  // Mean (line) and 95 % interval (band) of each population (one population: the group),
+  // unlabelled: the key gives the numbers in the population's colour.
+  auto mean_band = [&](const stats::Summary& s, std::size_t ci) {
+    f.lines.push_back({s.mean / unit, true, "", kPopColor[ci % 4], false});
     if (s.n > 1) f.bands.push_back({(s.mean - s.ci95) / unit, (s.mean + s.ci95) / unit, "", kPopTint[ci % 4], true});
   };
   if (several) {
-    for (std::size_t pi = 0; pi < d.mixture.populations.size(); ++pi)
-      mean_band(d.mixture.populations[pi].label + ": ", d.mixture.populations[pi].summary, pi);
+    for (std::size_t pi = 0; pi < d.mixture.populations.size(); ++pi) mean_band(d.mixture.populations[pi].summary, pi);
   } else {
-    mean_band("", d.summary, 0);
+    mean_band(d.summary, 0);
+  }
+  if (d.mixture.populations.empty() || !(d.mixture.populations.front().fit_sd > 0.0)) {
+    // No fitted curve carries the mean into the key: a key entry of its own.
+    plot::Series m;
+    m.label = mean_text(d.summary);
+    m.color = kPopColor[0];
+    m.x = {d.summary.mean / unit, d.summary.mean / unit};
+    m.y = {0.0, 0.0};
+    f.series.push_back(std::move(m));
   }
   f.x_range = std::pair{xlo / unit, xhi / unit};
+  // The tallest bar or fitted peak below the top of the axis, with a tenth of room.
+  f.y_range = std::pair{0.0, std::max(1.0, std::ceil(1.1 * ymax))};
   return f;
 }
 
@@ -227,7 +243,8 @@ plot::Figure hamaker_figure(const std::vector<HamakerBar>& bars, const std::stri
   lit.label = "literature";
   lit.style = plot::Style::points;
   lit.color = "#000000";
-  lit.width = 2.0;
+  lit.shape = plot::Shape::filled_diamond;
+  lit.point_size = 1.3;
   double ymax = 0.0;
   for (std::size_t i = 0; i < bars.size(); ++i) {
     const auto& b = bars[i];

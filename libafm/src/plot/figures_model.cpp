@@ -5,6 +5,7 @@
 #include <cmath>
 #include <filesystem>
 #include <limits>
+#include <optional>
 
 #include <fmt/format.h>
 
@@ -38,12 +39,16 @@ plot::Figure setpoint_panel(const friction::SetpointSeries& s, const friction::S
   f.y_label = dN ? "lateral signal dN1 + dN2 (nN)" : "normal load N0 (nN)";
   f.title = dN ? "dN1 + dN2 vs set-point" : "N0 vs set-point";
   plot::Series used, excluded;
+  // Points larger than the fit line and drawn after it, so that the line never hides them.
   used.label = "used (linear region)";
   used.style = plot::Style::points;
   used.color = kBlue;
+  used.point_size = 1.1;
   excluded.label = "excluded";
   excluded.style = plot::Style::points;
   excluded.color = kGrey;
+  excluded.shape = plot::Shape::circle;
+  excluded.point_size = 1.1;
   double sx = 0.0, sy = 0.0, n = 0.0;
   for (const auto& g : r.groups) {
     const double y = (dN ? g.dN_mean_N : g.N0_mean_N) * kNano;
@@ -57,8 +62,6 @@ plot::Figure setpoint_panel(const friction::SetpointSeries& s, const friction::S
       n += w;
     }
   }
-  if (!used.x.empty()) f.series.push_back(std::move(used));
-  if (!excluded.x.empty()) f.series.push_back(std::move(excluded));
   // Least squares passes through the centroid of the readings it used; the slope is per
   // SI set-point unit, the axis is in the column's unit.
   if (n > 0.0) {
@@ -67,13 +70,16 @@ plot::Figure setpoint_panel(const friction::SetpointSeries& s, const friction::S
     plot::Series fit;
     fit.label = fmt::format("fit: slope {:.4g} nN/{}", slope, unit);
     fit.color = kOrange;
-    fit.width = 2.0;
+    fit.width = 1.2;
     for (double x : {r.linear_range.first, r.linear_range.second}) {
       fit.x.push_back(x);
       fit.y.push_back(cy + slope * (x - cx));
     }
     f.series.push_back(std::move(fit));
   }
+  if (!used.x.empty()) f.series.push_back(std::move(used));
+  if (!excluded.x.empty()) f.series.push_back(std::move(excluded));
+  f.pad = 0.05;
   plot::Band band;
   band.from = r.linear_range.first;
   band.to = r.linear_range.second;
@@ -107,6 +113,26 @@ std::vector<double> scaled(const std::vector<double>& v, double f, double shift 
   out.reserve(v.size());
   for (double x : v) out.push_back((x + shift) * f);
   return out;
+}
+
+// The y range of a residual panel without its spikes: a few samples at the snap-off (where
+// a jump a sample early or late leaves the full jump as residual) would otherwise set the
+// scale and flatten the rest. The range is the 1st..99th percentile of the residuals,
+// widened by half its width on each side and holding 0; nullopt when every residual lies
+// inside it already (no clipping needed).
+std::optional<std::pair<double, double>> residual_range(const plot::Figure& res) {
+  std::vector<double> v;
+  for (const auto& s : res.series)
+    for (double y : s.y)
+      if (std::isfinite(y)) v.push_back(y);
+  if (v.size() < 20) return std::nullopt;
+  std::sort(v.begin(), v.end());
+  const auto at = [&](double q) { return v[static_cast<std::size_t>(q * static_cast<double>(v.size() - 1))]; };
+  const double lo = at(0.01), hi = at(0.99), w = hi - lo;
+  if (!(w > 0)) return std::nullopt;
+  const double a = std::min(0.0, lo - 0.5 * w), b = std::max(0.0, hi + 0.5 * w);
+  if (v.front() >= a && v.back() <= b) return std::nullopt;
+  return std::pair{a, b};
 }
 
 }  // namespace
@@ -173,6 +199,7 @@ plot::Figure friction_load(const std::vector<friction::LoadPoint>& data, const f
     f.series.push_back(std::move(ser));
   }
   f.key = "top left";
+  f.pad = 0.04;
   return f;
 }
 
@@ -226,6 +253,7 @@ plot::Figure dem_curves(const ForceCurve& dem_curve, const ForceCurve& quasi_sta
     }
   }
   f.key = "bottom left";
+  f.pad = 0.04;
   return f;
 }
 
@@ -320,6 +348,10 @@ plot::Multiplot diagnosis(const diagnose::Result& r, const std::string& title) {
     zero.value = 0.0;
     zero.vertical = false;
     res.lines.push_back(zero);
+    if (const auto clip = residual_range(res)) {
+      res.y_range = clip;
+      res.title += " (spikes clipped)";
+    }
     top.key = st == 0 ? "bottom left" : "off";
     res.key = st == 0 ? "top left" : "off";
     mp.panels.push_back(std::move(top));

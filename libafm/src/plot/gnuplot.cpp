@@ -2,6 +2,7 @@
 #include <algorithm>
 #include <cmath>
 #include <cstdlib>
+#include <cstring>
 #include <fstream>
 #include <random>
 #include <sstream>
@@ -45,26 +46,47 @@ std::string num(double v) {
   return fmt::format("{:.10g}", v);
 }
 
-std::string terminal_only(const std::filesystem::path& out, const RenderOptions& o) {
+std::string lower_extension(const std::filesystem::path& out) {
   auto ext = out.extension().string();
   std::transform(ext.begin(), ext.end(), ext.begin(), [](unsigned char c) { return std::tolower(c); });
+  return ext;
+}
+
+// The terminal's default font size (svg: px; png: cairo points at 72 dpi, i.e. px; pdf/eps:
+// points on a page of 96 px per inch) and its height in figure pixels.
+struct TerminalFont {
+  double size = 13.0;
+  double px = 13.0;
+};
+
+TerminalFont terminal_font(const std::filesystem::path& out, const RenderOptions& o) {
+  const std::string ext = lower_extension(out);
+  const double k = std::clamp(o.font_scale, 0.5, 4.0);
+  if (ext == ".svg") return {13.0 * k, 13.0 * k};
+  if (ext == ".png") return {11.0 * k, 11.0 * k};
+  return {10.0 * k, 10.0 * k * 96.0 / 72.0};
+}
+
+std::string terminal_only(const std::filesystem::path& out, const RenderOptions& o) {
+  const std::string ext = lower_extension(out);
+  const std::string font = fmt::format("font \"Helvetica,{:.3g}\"", terminal_font(out, o).size);
   if (ext == ".svg") {
-    return fmt::format("set terminal svg size {},{} noenhanced font \"Helvetica,13\" background rgb \"white\"\n",
-                       o.width_px, o.height_px);
+    return fmt::format("set terminal svg size {},{} noenhanced {} background rgb \"white\"\n", o.width_px,
+                       o.height_px, font);
   }
   if (ext == ".png") {
-    return fmt::format("set terminal pngcairo size {},{} noenhanced font \"Helvetica,11\" background rgb \"white\"\n",
-                       o.width_px, o.height_px);
+    return fmt::format("set terminal pngcairo size {},{} noenhanced {} background rgb \"white\"\n", o.width_px,
+                       o.height_px, font);
   }
   // Vector output for papers: the same layout at 96 px per inch (cairo terminals).
   const double w_in = o.width_px / 96.0, h_in = o.height_px / 96.0;
   if (ext == ".pdf") {
-    return fmt::format("set terminal pdfcairo size {:.4g}in,{:.4g}in noenhanced font \"Helvetica,10\" "
-                       "background rgb \"white\"\n", w_in, h_in);
+    return fmt::format("set terminal pdfcairo size {:.4g}in,{:.4g}in noenhanced {} background rgb \"white\"\n",
+                       w_in, h_in, font);
   }
   if (ext == ".eps") {
-    return fmt::format("set terminal epscairo size {:.4g}in,{:.4g}in noenhanced font \"Helvetica,10\" "
-                       "background rgb \"white\"\n", w_in, h_in);
+    return fmt::format("set terminal epscairo size {:.4g}in,{:.4g}in noenhanced {} background rgb \"white\"\n",
+                       w_in, h_in, font);
   }
   throw InvalidArgument("plot output '" + out.string() + "': expected a .svg, .png, .pdf or .eps file name");
 }
@@ -87,22 +109,172 @@ void check(const Figure& f) {
   }
 }
 
+
+// ---------------------------------------------------------------------------------------
+// Layout: gnuplot places margins itself but neither thins ticks that run together nor
+// wraps a title wider than its panel; the size of one panel and the font decide both.
+
+struct Layout {
+  double width = 900, height = 600;  ///< the panel, px
+  double font = 13;                  ///< font height, px
+};
+
+int glyph_pt(Shape s) {
+  switch (s) {
+    case Shape::circle: return 6;
+    case Shape::triangle: return 8;
+    case Shape::inverted_triangle: return 10;
+    case Shape::diamond: return 12;
+    case Shape::square: return 4;
+    case Shape::filled_circle: return 7;
+    case Shape::filled_diamond: return 13;
+  }
+  return 6;
+}
+
+// Wraps at spaces so that no line is wider than `max_px` (a word longer than that keeps its line).
+std::string wrap(const std::string& text, double max_px, double font) {
+  if (text_width_px(text, font) <= max_px) return text;
+  std::string out, line, word;
+  std::istringstream in(text);
+  while (in >> word) {
+    const std::string cand = line.empty() ? word : line + " " + word;
+    if (!line.empty() && text_width_px(cand, font) > max_px) {
+      out += (out.empty() ? "" : "\n") + line;
+      line = word;
+    } else {
+      line = cand;
+    }
+  }
+  out += (out.empty() ? "" : "\n") + line;
+  return out;
+}
+
+std::size_t lines_of(const std::string& text) {
+  return 1 + static_cast<std::size_t>(std::count(text.begin(), text.end(), '\n'));
+}
+
+// The extent of the drawn data on one axis (x or y), for the tick spacing.
+std::optional<std::pair<double, double>> data_extent(const Figure& f, bool x) {
+  double lo = INFINITY, hi = -INFINITY;
+  auto take = [&](double v) {
+    if (std::isfinite(v)) {
+      lo = std::min(lo, v);
+      hi = std::max(hi, v);
+    }
+  };
+  for (const auto& s : f.series) {
+    const auto& v = x ? s.x : s.y;
+    for (std::size_t i = 0; i < v.size(); ++i) {
+      const double e = !x && i < s.y_err.size() ? std::abs(s.y_err[i]) : 0.0;
+      take(v[i] - e);
+      take(v[i] + e);
+    }
+  }
+  for (const auto& m : f.markers) take(x ? m.x : m.y);
+  for (const auto& b : f.bands)
+    if (b.vertical == x) {
+      take(b.from);
+      take(b.to);
+    }
+  for (const auto& l : f.lines)
+    if (l.vertical == x) take(l.value);
+  if (!(hi >= lo)) return std::nullopt;
+  return std::pair{lo, hi};
+}
+
+std::string tick_label(double v) {
+  if (std::abs(v) < 1e-300) v = 0.0;
+  return fmt::format("{:g}", v);
+}
+
+// The smallest 1-2-5 tick step whose labels fit along `length_px` without running
+// together: horizontally (x) each label's width plus two characters, vertically (y) two
+// text heights per label. 0 when no step is needed (empty or degenerate range).
+double tick_step(std::pair<double, double> range, bool x, double length_px, double font) {
+  auto [lo, hi] = range;
+  const double span = hi - lo;
+  if (!(span > 0) || !std::isfinite(span)) return 0.0;
+  double step = std::pow(10.0, std::floor(std::log10(span / 10.0)));
+  for (int guard = 0; guard < 40; ++guard) {
+    for (double m : {1.0, 2.0, 5.0}) {
+      const double st = m * step;
+      if (span / st > 10.0) continue;
+      // gnuplot extends an autoscaled axis to the next tick on each side.
+      const double first = std::floor(lo / st) * st, last = std::ceil(hi / st) * st;
+      const double n = std::round((last - first) / st) + 1.0;
+      double need = 0.0;
+      if (x) {
+        double w = 0.0;
+        for (double v = first; v <= last + 0.5 * st; v += st) w = std::max(w, text_width_px(tick_label(v), font));
+        need = n * (w + 1.2 * font);
+      } else {
+        need = n * 1.9 * font;
+      }
+      if (need <= length_px) return st;
+    }
+    step *= 10.0;
+  }
+  return 0.0;
+}
+
+// Plot-area size of a panel: the panel less the margins gnuplot will take (tick labels and
+// the axis label on the left, title on top, tick labels and axis label below, a key below).
+std::pair<double, double> plot_area(const Figure& f, const Layout& L, std::size_t title_lines, std::size_t key_rows) {
+  const double w = L.width - 9.0 * L.font;
+  const double h = L.height - (1.8 + 1.4 * static_cast<double>(title_lines)) * L.font - 4.5 * L.font -
+                   1.5 * static_cast<double>(key_rows) * L.font - (f.x_categories.empty() ? 0.0 : 6.0 * L.font);
+  return {std::max(w, 4.0 * L.font), std::max(h, 4.0 * L.font)};
+}
+
+// Tick settings: the step along each autoscaled linear axis (categorical x keeps its labels).
+std::string tick_settings(const Figure& f, const Layout& L, std::pair<double, double> area) {
+  std::ostringstream s;
+  auto axis = [&](bool x) {
+    if ((x && (f.log_x || !f.x_categories.empty())) || (!x && f.log_y)) return;
+    auto r = x ? f.x_range : f.y_range;
+    if (!r) r = data_extent(f, x);
+    if (!r) return;
+    const double st = tick_step(*r, x, x ? area.first : area.second, L.font);
+    if (st > 0) s << "set " << (x ? "x" : "y") << "tics " << num(st) << "\n";
+  };
+  axis(true);
+  axis(false);
+  return s.str();
+}
+
 // The body of one figure (after terminal/output): settings, data blocks, plot command.
-std::string figure_body(const Figure& f, const std::string& prefix) {
+std::string figure_body(const Figure& f, const std::string& prefix, const Layout& L) {
   check(f);
   std::ostringstream s;
-  s << "set title " << quote(f.title) << "\n";
-  s << "set xlabel " << quote(f.x_label) << "\nset ylabel " << quote(f.y_label) << "\n";
-  s << "set grid lc rgb \"#e0e0e0\"\nset border lw 1.2\nset tics out nomirror\n";
-  if (f.key == "off") s << "unset key\n";
-  else s << "set key " << f.key << " box opaque samplen 2\n";
-  // A key below the plot needs room under the x label (else the opaque box covers it).
+  const std::string title = wrap(f.title, 0.94 * L.width, L.font);
+  std::size_t key_rows = 0;
   if (f.key.rfind("below", 0) == 0) {
-    // Up to one key row per entry (narrow panels stack them): x label + tics + rows.
+    // Entries side by side as long as they fit the panel, else stacked.
+    double widest = 0.0;
     std::size_t entries = f.markers.size();
     for (const auto& ser : f.series) entries += ser.label.empty() ? 0 : 1;
-    s << "set bmargin " << 4 + std::max<std::size_t>(entries, 2) << "\n";
+    for (const auto& ser : f.series) widest = std::max(widest, text_width_px(ser.label, L.font));
+    for (const auto& m : f.markers) widest = std::max(widest, text_width_px(m.label, L.font));
+    const double per_row = std::max(1.0, std::floor(0.9 * L.width / (widest + 5.0 * L.font)));
+    key_rows = static_cast<std::size_t>(std::ceil(static_cast<double>(entries) / per_row));
   }
+  const auto area = plot_area(f, L, lines_of(title), key_rows);
+  s << "set title " << quote(title) << "\n";
+  s << "set xlabel " << quote(wrap(f.x_label, area.first, L.font)) << "\nset ylabel "
+    << quote(wrap(f.y_label, area.second, L.font)) << "\n";
+  s << "set grid lc rgb \"#e0e0e0\"\nset border lw 1.2\nset tics out nomirror\n";
+  s << tick_settings(f, L, area);
+  if (f.pad > 0)
+    s << "set offsets graph " << num(f.pad) << ", graph " << num(f.pad) << ", graph " << num(f.pad) << ", graph "
+      << num(f.pad) << "\n";
+  else
+    s << "set offsets 0, 0, 0, 0\n";
+  if (f.key == "off") s << "unset key\n";
+  else s << "set key " << f.key << " box opaque samplen 2\n";
+  // A key below the plot needs room under the x label (else the opaque box covers it):
+  // x tick labels + x label + the key's rows and its box.
+  if (key_rows > 0) s << "set bmargin " << 4 + key_rows + 1 << "\n";
   else s << "unset bmargin\n";
   if (f.x_range) s << "set xrange [" << num(f.x_range->first) << ":" << num(f.x_range->second) << "]\n";
   else s << "set xrange [*:*]\n";
@@ -114,7 +286,8 @@ std::string figure_body(const Figure& f, const std::string& prefix) {
     s << "set xtics (";
     for (std::size_t i = 0; i < f.x_categories.size(); ++i)
       s << (i ? ", " : "") << quote(f.x_categories[i]) << " " << i;
-    s << ") rotate by -30\n";
+    // Rotated so that each label ends at its tick: the last one cannot run off the right edge.
+    s << ") rotate by 30 right\n";
     if (!f.x_range)
       s << "set xrange [-0.6:" << num(static_cast<double>(f.x_categories.size()) - 0.4) << "]\n";
   }
@@ -172,9 +345,11 @@ std::string figure_body(const Figure& f, const std::string& prefix) {
     std::string with;
     switch (ser.style) {
       case Style::line: with = fmt::format("with lines lw {}", ser.width); break;
-      case Style::points: with = "with points pt 7 ps 0.6"; break;
-      case Style::linespoints: with = fmt::format("with linespoints lw {} pt 7 ps 0.7", ser.width); break;
-      case Style::errorbars: with = "using 1:2:3 with yerrorbars pt 7 ps 0.9 lw 1.2"; break;
+      case Style::points: with = fmt::format("with points pt {} ps {}", glyph_pt(ser.shape), num(ser.point_size)); break;
+      case Style::linespoints:
+        with = fmt::format("with linespoints lw {} pt {} ps 0.7", ser.width, glyph_pt(ser.shape));
+        break;
+      case Style::errorbars: with = fmt::format("using 1:2:3 with yerrorbars pt {} ps 0.9 lw 1.2", glyph_pt(ser.shape)); break;
       case Style::steps: with = fmt::format("with steps lw {}", ser.width); break;
       case Style::boxes: {
         double w = 0.7;
@@ -202,7 +377,7 @@ std::string figure_body(const Figure& f, const std::string& prefix) {
     s << name << " << EOD\n" << num(m.x) << " " << num(m.y) << "\nEOD\n";
     const std::string color = m.color.empty() ? "#000000" : m.color;
     plots.push_back(fmt::format("{} using 1:2 with points pt {} ps 1.8 lw 2 lc rgb {} title {}", name,
-                                6 + 2 * static_cast<int>(i % 4), quote(color), quote(m.label)));
+                                glyph_pt(m.shape), quote(color), quote(m.label)));
   }
   s << "plot ";
   for (std::size_t i = 0; i < plots.size(); ++i) s << (i ? ", \\\n     " : "") << plots[i];
@@ -211,7 +386,14 @@ std::string figure_body(const Figure& f, const std::string& prefix) {
 }
 
 std::string reset_panel() {
-  return "unset object\nunset arrow\nunset label\nunset logscale\nset xtics autofreq norotate\n";
+  return "unset object\nunset arrow\nunset label\nunset logscale\nset xtics autofreq norotate\nset ytics autofreq\n";
+}
+
+Layout layout_of(const std::filesystem::path& out, const RenderOptions& o, std::size_t rows = 1, std::size_t cols = 1,
+                 bool title = false) {
+  const double font = terminal_font(out, o).px;
+  const double h = o.height_px - (title ? 2.0 * font : 0.0);
+  return {static_cast<double>(o.width_px) / static_cast<double>(cols), h / static_cast<double>(rows), font};
 }
 
 void run(const std::string& text, const std::filesystem::path& out) {
@@ -253,6 +435,24 @@ void run(const std::string& text, const std::filesystem::path& out) {
 
 }  // namespace
 
+double text_width_px(const std::string& text, double font_px) {
+  // Advance widths as a fraction of the font size (DejaVu Sans, the usual substitute for
+  // Helvetica, rounded up): narrow, medium, wide, capitals, digits; other letters 0.62.
+  double w = 0.0;
+  for (std::size_t i = 0; i < text.size(); ++i) {
+    const auto c = static_cast<unsigned char>(text[i]);
+    if ((c & 0xC0) == 0x80) continue;  // UTF-8 continuation byte
+    if (c >= 0x80) w += 0.66;
+    else if (std::strchr("ijl.,:;'|! ", c) != nullptr) w += 0.32;
+    else if (std::strchr("ft()[]-r/", c) != nullptr) w += 0.42;
+    else if (std::strchr("mwMW", c) != nullptr) w += 0.98;
+    else if (c >= 'A' && c <= 'Z') w += 0.74;
+    else if (c >= '0' && c <= '9') w += 0.64;
+    else w += 0.62;
+  }
+  return w * font_px;
+}
+
 std::optional<std::filesystem::path> find_gnuplot() {
   if (const char* env = std::getenv("AFM_GNUPLOT"); env != nullptr && *env != '\0') {
     if (access(env, X_OK) == 0) return std::filesystem::path(env);
@@ -272,7 +472,7 @@ std::optional<std::filesystem::path> find_gnuplot() {
 }
 
 std::string script(const Figure& fig, const std::filesystem::path& out, const RenderOptions& o) {
-  return terminal(out, o) + "set output " + quote(out.string()) + "\n" + figure_body(fig, "f") +
+  return terminal(out, o) + "set output " + quote(out.string()) + "\n" + figure_body(fig, "f", layout_of(out, o)) +
          "unset output\n";
 }
 
@@ -284,7 +484,8 @@ std::string script(const HeatMap& m, const std::filesystem::path& out, const Ren
     throw InvalidArgument("heat map '" + m.title + "': axes and colour bar need labels with units");
   std::ostringstream s;
   s << terminal(out, o) << "set output " << quote(out.string()) << "\n";
-  s << "set title " << quote(m.title) << "\nset xlabel " << quote(m.x_label) << "\nset ylabel "
+  s << "set title " << quote(wrap(m.title, 0.9 * o.width_px, layout_of(out, o).font)) << "\nset xlabel "
+    << quote(m.x_label) << "\nset ylabel "
     << quote(m.y_label) << "\nset cblabel " << quote(m.colorbar_label) << "\n";
   // NaN cells stay blank; no "set datafile missing", which would drop the points and
   // break the grid that "with image" needs.
@@ -301,7 +502,10 @@ std::string script(const HeatMap& m, const std::filesystem::path& out, const Ren
     }
     s << "\n";
   }
-  s << "EOD\nplot $map using 1:2:3 with image\nunset output\n";
+  // SVG: one rectangle per cell (`pixels`), drawn with crisp edges, so that a viewer does not
+  // smooth a small map into a blur; raster and PDF output draw the image as it is.
+  s << "EOD\nplot $map using 1:2:3 with image" << (lower_extension(out) == ".svg" ? " pixels" : "")
+    << "\nunset output\n";
   return s.str();
 }
 
@@ -311,9 +515,11 @@ std::string script(const Multiplot& mp, const std::filesystem::path& out, const 
     throw InvalidArgument("multiplot '" + mp.title + "': more panels than rows x cols");
   std::ostringstream s;
   s << terminal(out, o) << "set output " << quote(out.string()) << "\n";
-  s << "set multiplot layout " << mp.rows << "," << mp.cols << " title " << quote(mp.title) << "\n";
+  const Layout L = layout_of(out, o, mp.rows, mp.cols, true);
+  s << "set multiplot layout " << mp.rows << "," << mp.cols << " title "
+    << quote(wrap(mp.title, 0.95 * o.width_px, L.font)) << "\n";
   for (std::size_t i = 0; i < mp.panels.size(); ++i) {
-    s << reset_panel() << figure_body(mp.panels[i], fmt::format("p{}", i));
+    s << reset_panel() << figure_body(mp.panels[i], fmt::format("p{}", i), L);
   }
   s << "unset multiplot\nunset output\n";
   return s.str();
