@@ -171,12 +171,16 @@ TEST(PlotAdhesion, PulloffDistributionOfPcFindsGroupsAB) {
   EXPECT_EQ(f.series[0].y.size(), 8u);
   EXPECT_DOUBLE_EQ(std::accumulate(f.series[0].y.begin(), f.series[0].y.end(), 0.0), 60.0);
   EXPECT_NEAR(f.series[0].x[0], 0.5 * (d.bin_edges[0] + d.bin_edges[1]) * 1e9, 1e-9);
-  ASSERT_NE(series(f, "population A"), nullptr);
-  ASSERT_NE(series(f, "population B"), nullptr);
+  // Each population's key entry carries its weight and mean +- 95 % (no label floats on the plot).
+  ASSERT_NE(series(f, fmt::format("A ({:.2f}): mean {:.2f} ± {:.2f} nm", d.mixture.populations[0].weight,
+                                  d.mixture.populations[0].summary.mean * 1e9, d.mixture.populations[0].summary.ci95 * 1e9)),
+            nullptr);
+  ASSERT_NE(series(f, "B ("), nullptr);
+  for (const auto& l : f.lines) EXPECT_EQ(l.label, "");
   ASSERT_EQ(f.lines.size(), 2u);
   EXPECT_NEAR(f.lines[0].value, d.mixture.populations[0].summary.mean * 1e9, 1e-9);
   // A fitted population's curve integrates (sum x bin width) to its weight x n curves.
-  const auto* a = series(f, "population A");
+  const auto* a = series(f, "A (");
   double area = 0;
   for (std::size_t i = 1; i < a->x.size(); ++i) area += 0.5 * (a->y[i] + a->y[i - 1]) * (a->x[i] - a->x[i - 1]);
   const double w_nm = (d.bin_edges.back() - d.bin_edges.front()) / 8 * 1e9;
@@ -195,8 +199,8 @@ TEST(PlotAdhesion, PulloffCommandGroupsAsAfmPulloff) {
   EXPECT_NE(r.out.find("mica: n = 29, rejected 0"), std::string::npos) << r.out;
   EXPECT_NE(r.out.find("populations 2"), std::string::npos) << r.out;
   const std::string svg = slurp(dir / "p.svg");
-  for (const char* s : {"pull-off force F (nN)", "curves per bin (count)", "PC: n = 60", "mica: n = 29",
-                        "population A", "population B"})
+  for (const char* s : {"pull-off force F (nN)", "curves per bin (count)", "pull-off distribution: PC", "n = 60",
+                        "pull-off distribution: mica", "n = 29", "A (0.", "B (0."})
     EXPECT_NE(svg.find(s), std::string::npos) << s;
   // The mean printed by `afm plot pulloff` is the one `afm pulloff` prints for the group.
   auto p = afm::test::run_afm("pulloff " + files + " --group-by sample --json");

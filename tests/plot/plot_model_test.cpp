@@ -121,9 +121,9 @@ TEST(PlotFriction, SetpointPanelsHoldTheSeriesAndTheFit) {
   const auto by_hand = readings_by_hand();
   ASSERT_EQ(by_hand.size(), 13u);
   std::map<double, double> n0_fig, dn_fig;
-  for (const auto* ser : {&n0.series[0], &n0.series[1]})
+  for (const auto* ser : {&series(n0, "used (linear region)"), &series(n0, "excluded")})
     for (std::size_t i = 0; i < ser->x.size(); ++i) n0_fig[ser->x[i]] = ser->y[i];
-  for (const auto* ser : {&dn.series[0], &dn.series[1]})
+  for (const auto* ser : {&series(dn, "used (linear region)"), &series(dn, "excluded")})
     for (std::size_t i = 0; i < ser->x.size(); ++i) dn_fig[ser->x[i]] = ser->y[i];
   ASSERT_EQ(n0_fig.size(), 13u);
   // Hand least squares over the readings in the linear region.
@@ -151,7 +151,9 @@ TEST(PlotFriction, SetpointPanelsHoldTheSeriesAndTheFit) {
   }
   const double slope = (n * sxy - sx * sy) / (n * sxx - sx * sx);
   const double intercept = (sy - slope * sx) / n;
-  const auto& fit = n0.series.back();
+  // The fit is drawn first, under the points (so that it cannot hide them).
+  const auto& fit = n0.series.front();
+  EXPECT_EQ(fit.label.rfind("fit: slope", 0), 0u) << fit.label;
   ASSERT_EQ(fit.x.size(), 2u);
   EXPECT_DOUBLE_EQ(fit.x[0], r.linear_range.first);
   EXPECT_DOUBLE_EQ(fit.x[1], r.linear_range.second);
@@ -159,7 +161,7 @@ TEST(PlotFriction, SetpointPanelsHoldTheSeriesAndTheFit) {
   EXPECT_NEAR(fig_slope, r.slope_N0 * 1e9, 1e-9 * std::fabs(r.slope_N0 * 1e9));
   EXPECT_NEAR(fig_slope, slope, 1e-9 * std::fabs(slope));
   EXPECT_NEAR(fit.y[0], intercept + slope * fit.x[0], 1e-9);
-  const auto& fit_dn = dn.series.back();
+  const auto& fit_dn = dn.series.front();
   EXPECT_NEAR((fit_dn.y[1] - fit_dn.y[0]) / (fit_dn.x[1] - fit_dn.x[0]), r.slope_dN * 1e9,
               1e-9 * std::fabs(r.slope_dN * 1e9));
   // The linear region is the shaded band.

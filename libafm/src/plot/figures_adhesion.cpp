@@ -112,8 +112,8 @@ plot::Figure pulloff_figure(const PulloffDistribution& d, const PulloffFigureOpt
     const auto& p = d.mixture.populations[pi];
     if (!(p.fit_sd > 0.0)) continue;
     plot::Series s;
-    s.label = several ? fmt::format("{} (weight {:.2f}): {}", p.label, p.weight, mean_text(p.summary))
-                      : "Gaussian fit; " + mean_text(d.summary);
+    s.label = several ? fmt::format("{} ({:.2f}): {}", p.label, p.weight, mean_text(p.summary))
+                      : "fit, " + mean_text(d.summary);
     s.color = kPopColor[pi % 4];
     s.width = 2.0;
     for (std::size_t j = 0; j <= kSamples; ++j) {

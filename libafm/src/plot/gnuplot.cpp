@@ -117,6 +117,7 @@ void check(const Figure& f) {
 struct Layout {
   double width = 900, height = 600;  ///< the panel, px
   double font = 13;                  ///< font height, px
+  double font_size = 13;             ///< the same in the terminal's unit (px or pt)
 };
 
 int glyph_pt(Shape s) {
@@ -196,6 +197,7 @@ double tick_step(std::pair<double, double> range, bool x, double length_px, doub
   const double span = hi - lo;
   if (!(span > 0) || !std::isfinite(span)) return 0.0;
   double step = std::pow(10.0, std::floor(std::log10(span / 10.0)));
+  double fewest = 0.0;  // when no step fits: the one with the fewest ticks
   for (int guard = 0; guard < 40; ++guard) {
     for (double m : {1.0, 2.0, 5.0}) {
       const double st = m * step;
@@ -212,16 +214,17 @@ double tick_step(std::pair<double, double> range, bool x, double length_px, doub
         need = n * 1.9 * font;
       }
       if (need <= length_px) return st;
+      if (fewest == 0.0 && n <= 2.0) fewest = st;
     }
     step *= 10.0;
   }
-  return 0.0;
+  return fewest;
 }
 
 // Plot-area size of a panel: the panel less the margins gnuplot will take (tick labels and
 // the axis label on the left, title on top, tick labels and axis label below, a key below).
 std::pair<double, double> plot_area(const Figure& f, const Layout& L, std::size_t title_lines, std::size_t key_rows) {
-  const double w = L.width - 9.0 * L.font;
+  const double w = L.width - 7.0 * L.font;
   const double h = L.height - (1.8 + 1.4 * static_cast<double>(title_lines)) * L.font - 4.5 * L.font -
                    1.5 * static_cast<double>(key_rows) * L.font - (f.x_categories.empty() ? 0.0 : 6.0 * L.font);
   return {std::max(w, 4.0 * L.font), std::max(h, 4.0 * L.font)};
@@ -247,17 +250,28 @@ std::string tick_settings(const Figure& f, const Layout& L, std::pair<double, do
 std::string figure_body(const Figure& f, const std::string& prefix, const Layout& L) {
   check(f);
   std::ostringstream s;
-  const std::string title = wrap(f.title, 0.94 * L.width, L.font);
+  // gnuplot centres a title over the plot area, which the left margin shifts right: the
+  // room is the panel less about six characters.
+  const std::string title = wrap(f.title, std::max(0.5 * L.width, L.width - 6.0 * L.font), L.font);
   std::size_t key_rows = 0;
-  if (f.key.rfind("below", 0) == 0) {
-    // Entries side by side as long as they fit the panel, else stacked.
+  double key_scale = 1.0;  // a key wider than its panel is set in a smaller font
+  {
     double widest = 0.0;
     std::size_t entries = f.markers.size();
     for (const auto& ser : f.series) entries += ser.label.empty() ? 0 : 1;
     for (const auto& ser : f.series) widest = std::max(widest, text_width_px(ser.label, L.font));
     for (const auto& m : f.markers) widest = std::max(widest, text_width_px(m.label, L.font));
-    const double per_row = std::max(1.0, std::floor(0.9 * L.width / (widest + 5.0 * L.font)));
-    key_rows = static_cast<std::size_t>(std::ceil(static_cast<double>(entries) / per_row));
+    // The key is centred on the plot area, which the left margin shifts right: about the
+    // panel less six characters is free. gnuplot sizes the box from a character count
+    // (wider than the text) plus the sample and the padding.
+    const double room = std::max(0.4 * L.width, L.width - 6.0 * L.font);
+    const double key_width = 1.2 * widest + 5.0 * L.font;
+    if (f.key != "off" && key_width > room) key_scale = std::max(0.6, room / key_width);
+    if (f.key.rfind("below", 0) == 0) {
+      // Entries side by side as long as they fit the panel, else stacked.
+      const double per_row = std::max(1.0, std::floor(room / (key_scale * key_width)));
+      key_rows = static_cast<std::size_t>(std::ceil(static_cast<double>(entries) / per_row));
+    }
   }
   const auto area = plot_area(f, L, lines_of(title), key_rows);
   s << "set title " << quote(title) << "\n";
@@ -271,11 +285,16 @@ std::string figure_body(const Figure& f, const std::string& prefix, const Layout
   else
     s << "set offsets 0, 0, 0, 0\n";
   if (f.key == "off") s << "unset key\n";
-  else s << "set key " << f.key << " box opaque samplen 2\n";
+  else
+    s << "set key " << f.key << " box opaque samplen 2 width 1"  // width: room for cairo's wider text
+      << (key_scale < 1.0 ? fmt::format(" font \",{:.3g}\"", L.font_size * key_scale) : std::string(" font \"\""))
+      << "\n";
   // A key below the plot needs room under the x label (else the opaque box covers it):
   // x tick labels + x label + the key's rows and its box.
-  if (key_rows > 0) s << "set bmargin " << 4 + key_rows + 1 << "\n";
+  if (key_rows > 0)
+    s << "set bmargin " << static_cast<int>(std::ceil(4.0 + key_scale * static_cast<double>(key_rows) + 1.0)) << "\n";
   else s << "unset bmargin\n";
+  s << "unset lmargin\n";
   if (f.x_range) s << "set xrange [" << num(f.x_range->first) << ":" << num(f.x_range->second) << "]\n";
   else s << "set xrange [*:*]\n";
   if (f.y_range) s << "set yrange [" << num(f.y_range->first) << ":" << num(f.y_range->second) << "]\n";
@@ -286,8 +305,17 @@ std::string figure_body(const Figure& f, const std::string& prefix, const Layout
     s << "set xtics (";
     for (std::size_t i = 0; i < f.x_categories.size(); ++i)
       s << (i ? ", " : "") << quote(f.x_categories[i]) << " " << i;
-    // Rotated so that each label ends at its tick: the last one cannot run off the right edge.
+    // Rotated so that each label ends at its tick: the last one cannot run off the right edge;
+    // the left margin holds the first one.
     s << ") rotate by 30 right\n";
+    // The first tick sits 0.6 of a category into the plot (x range [-0.6, n - 0.4]); its
+    // label reaches left by its width x cos 30 deg. gnuplot's margin unit is a character
+    // width (about 0.6 of the font height).
+    const double n = static_cast<double>(f.x_categories.size());
+    const double reach = text_width_px(f.x_categories.front(), L.font) * std::cos(M_PI / 6.0) + L.font;
+    const double tick = 0.6 / (n + 0.2) * area.first;
+    const double margin = reach - tick;
+    s << "set lmargin " << static_cast<int>(std::ceil(std::max(margin, 7.0 * L.font) / (0.6 * L.font))) << "\n";
     if (!f.x_range)
       s << "set xrange [-0.6:" << num(static_cast<double>(f.x_categories.size()) - 0.4) << "]\n";
   }
@@ -393,7 +421,8 @@ Layout layout_of(const std::filesystem::path& out, const RenderOptions& o, std::
                  bool title = false) {
   const double font = terminal_font(out, o).px;
   const double h = o.height_px - (title ? 2.0 * font : 0.0);
-  return {static_cast<double>(o.width_px) / static_cast<double>(cols), h / static_cast<double>(rows), font};
+  return {static_cast<double>(o.width_px) / static_cast<double>(cols), h / static_cast<double>(rows), font,
+          terminal_font(out, o).size};
 }
 
 void run(const std::string& text, const std::filesystem::path& out) {
