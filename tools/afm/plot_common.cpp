@@ -71,6 +71,26 @@ void read_pulloff_json(const std::string& path, PulloffPass& out, std::map<std::
 
 }  // namespace
 
+std::string display_group(const std::string& key, const std::vector<std::string>& fields) {
+  // group_key joins the fields with '/' and writes "(none)" for a field a curve lacks.
+  std::vector<std::string> parts;
+  std::size_t start = 0;
+  for (std::size_t i = 0; i < fields.size(); ++i) {
+    const std::size_t end = i + 1 < fields.size() ? key.find('/', start) : std::string::npos;
+    parts.push_back(key.substr(start, end == std::string::npos ? std::string::npos : end - start));
+    if (end == std::string::npos) break;
+    start = end + 1;
+  }
+  if (parts.size() != fields.size()) return key;  // a value holding '/': as it is
+  std::string missing, shown;
+  for (std::size_t i = 0; i < parts.size(); ++i) {
+    if (parts[i] == "(none)") missing += (missing.empty() ? "" : ", ") + fields[i];
+    else shown += (shown.empty() ? "" : "/") + parts[i];
+  }
+  if (missing.empty()) return key;
+  return (shown.empty() ? std::string("all curves") : shown) + " (no " + missing + " in the files)";
+}
+
 PulloffPass collect_pulloffs(const InputOptions& in, const std::string& group_by,
                              const adhesion::PulloffOptions& po, std::optional<figures::MapQuantity> map_quantity,
                              const CurveVisitor& on_curve) {
@@ -142,6 +162,7 @@ PulloffPass collect_pulloffs(const InputOptions& in, const std::string& group_by
     if (all)
       for (const auto& v : f) out.groups[i].force_N.push_back(*v);
   }
+  for (auto& g : out.groups) g.key = display_group(g.key, fields);
   if (map && out.with_grid > 0) out.map = std::move(map);
   for (const auto& w : duplicate_warnings(out.duplicates)) std::cerr << "afm: warning: " << w << "\n";
   return out;

@@ -30,6 +30,10 @@ struct PulloffPass {
   std::vector<Duplicate> duplicates;
 };
 
+/// A group key as a reader sees it: a field the files do not give ("(none)" in group_key)
+/// is named, e.g. "all curves (no sample in the files)" or "PC (no probe in the files)".
+std::string display_group(const std::string& key, const std::vector<std::string>& fields);
+
 /// Reads every curve of `in` (or an `afm pulloff --json` result: files ending in .json),
 /// analyses each (adhesion::analyze_pulloff), groups by `group_by` (group_key) and, when
 /// `map_quantity` is given, builds a force map of the curves with grid positions. A curve
@@ -37,6 +41,7 @@ struct PulloffPass {
 /// `on_curve`, when set, also sees every curve read (after the analysis). A curve whose
 /// data and calibration repeat an earlier one's (curve_identity.hpp) is skipped, listed in
 /// `duplicates` and warned about on stderr, one line per pair of files, as `afm pulloff`.
+/// Group keys are shown as display_group() gives them.
 /// `result` is the curve's pull-off analysis, or null when it could not run (missing metadata).
 using CurveVisitor = std::function<void(const std::string& file, std::size_t index, ForceCurve& c,
                                         const adhesion::PulloffResult* result)>;

@@ -33,6 +33,14 @@ void break_line(plot::Series& s, std::size_t i) {
   s.y.insert(s.y.begin() + static_cast<std::ptrdiff_t>(i + 1), nan);
 }
 
+// One key entry per segment kind (a map curve's six modulation segments share one colour
+// and one entry, so that the key does not cover the curve).
+std::string segment_label(const ForceCurve& c, std::size_t i) {
+  for (std::size_t j = 0; j < i; ++j)
+    if (c.segments[j].kind == c.segments[i].kind) return {};
+  return to_string(c.segments[i].kind);
+}
+
 std::string curve_title(const ForceCurve& c, const CurveFigureOptions& o) {
   return !o.title.empty() ? o.title
          : !c.meta.source_file.empty() ? std::filesystem::path(c.meta.source_file).filename().string()
@@ -53,7 +61,7 @@ plot::Figure curve(const ForceCurve& c, const CurveFigureOptions& o) {
     for (std::size_t i = 0; i < c.segments.size(); ++i) {
       const Segment& s = c.segments[i];
       plot::Series ser;
-      ser.label = c.segments.size() > 2 ? fmt::format("{} {}", to_string(s.kind), i) : to_string(s.kind);
+      ser.label = segment_label(c, i);
       ser.color = segment_color(s.kind);
       const auto y = o.force ? c.force_N(i) : c.deflection_m(i);
       ser.x.reserve(s.size());
@@ -113,7 +121,7 @@ plot::Figure curve(const ForceCurve& c, const CurveFigureOptions& o) {
     xy[i] = segment_xy(i);
     plot::Series ser;
     const Segment& s = c.segments[i];
-    ser.label = c.segments.size() > 2 ? fmt::format("{} {}", to_string(s.kind), i) : to_string(s.kind);
+    ser.label = segment_label(c, i);
     ser.color = segment_color(s.kind);
     for (std::size_t j = 0; j < xy[i].x.size(); ++j) {
       ser.x.push_back(xy[i].x[j] * 1e9);

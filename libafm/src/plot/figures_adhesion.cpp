@@ -104,8 +104,11 @@ plot::Figure pulloff_figure(const PulloffDistribution& d, const PulloffFigureOpt
     }
   }
   const bool several = d.mixture.populations.size() > 1;
+  // Two decimals, more when the 95 % half-width is below 0.1 (two significant digits of it).
   auto mean_text = [&](const stats::Summary& s) {
-    return fmt::format("mean {:.2f} ± {:.2f} {}", s.mean / unit, s.ci95 / unit, u);
+    const double ci = s.ci95 / unit;
+    const int digits = ci > 0 && ci < 0.1 ? static_cast<int>(1 - std::floor(std::log10(ci))) : 2;
+    return fmt::format("mean {:.{}f} ± {:.{}f} {}", s.mean / unit, digits, ci, digits, u);
   };
   constexpr std::size_t kSamples = 200;
   for (std::size_t pi = 0; pi < d.mixture.populations.size(); ++pi) {

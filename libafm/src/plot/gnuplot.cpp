@@ -284,7 +284,9 @@ std::string figure_body(const Figure& f, const std::string& prefix, const Layout
       << num(f.pad) << "\n";
   else
     s << "set offsets 0, 0, 0, 0\n";
-  if (f.key == "off") s << "unset key\n";
+  bool any_title = !f.markers.empty();
+  for (const auto& ser : f.series) any_title = any_title || !ser.label.empty();
+  if (f.key == "off" || !any_title) s << "unset key\n";  // never an empty key box
   else
     s << "set key " << f.key << " box opaque samplen 2 width 1"  // width: room for cairo's wider text
       << (key_scale < 1.0 ? fmt::format(" font \",{:.3g}\"", L.font_size * key_scale) : std::string(" font \"\""))
@@ -518,7 +520,7 @@ std::string script(const HeatMap& m, const std::filesystem::path& out, const Ren
     << quote(m.y_label) << "\nset cblabel " << quote(m.colorbar_label) << "\n";
   // NaN cells stay blank; no "set datafile missing", which would drop the points and
   // break the grid that "with image" needs.
-  s << "set size ratio -1\nset tics out\nunset key\nset rmargin 14\n";  // room for the colour bar label
+  s << "set size ratio -1\nset tics out nomirror\nunset key\nset rmargin 14\n";  // room for the colour bar label
   // Perceptually uniform (viridis-like) palette.
   s << "set palette defined (0 '#440154', 1 '#3b528b', 2 '#21918c', 3 '#5ec962', 4 '#fde725')\n";
   s << "set xrange [" << num(m.x0 - 0.5 * m.dx) << ":" << num(m.x0 + (m.nx - 0.5) * m.dx) << "]\n";
