@@ -22,3 +22,5 @@ afm_add_test(NAME test_cli_utf8_names SOURCES cli/utf8_names_test.cpp LIBS nlohm
 afm_add_test(NAME test_cli_help_examples SOURCES cli/help_examples_test.cpp REQUIRES_PROGRAM gnuplot)
 # Issue 21: progress with an ETA on a terminal (a pseudo-terminal from script(1)), none with -q or to a file.
 afm_add_test(NAME test_cli_progress SOURCES cli/progress_test.cpp REQUIRES_PROGRAM script)
+# Issue 21: the README's options and units table is the one the CLI's --help texts give.
+afm_add_test(NAME test_cli_options_table SOURCES cli/options_table_test.cpp)

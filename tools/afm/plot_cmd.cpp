@@ -155,7 +155,7 @@ int run_plot_map(const PlotMapOptions& o) {
 }  // namespace
 
 void setup_plot(CLI::App& app) {
-  auto* plot = app.add_subcommand("plot", "Draw figures (SVG or PNG by the output's extension) with gnuplot");
+  auto* plot = app.add_subcommand("plot", "Draw figures (SVG, PNG, PDF or EPS by the output's extension) with gnuplot");
   plot->require_subcommand(1);
   plot->footer(kExitCodesHelp);
   {
