@@ -24,3 +24,5 @@ afm_add_test(NAME test_cli_help_examples SOURCES cli/help_examples_test.cpp REQU
 afm_add_test(NAME test_cli_progress SOURCES cli/progress_test.cpp REQUIRES_PROGRAM script)
 # Issue 21: the README's options and units table is the one the CLI's --help texts give.
 afm_add_test(NAME test_cli_options_table SOURCES cli/options_table_test.cpp)
+# Issue 21: docs/walkthrough.md, a new user's path, runs without one confusing message.
+afm_add_test(NAME test_cli_walkthrough SOURCES cli/walkthrough_test.cpp SHARED_DATA REQUIRES_PROGRAM gnuplot)

@@ -21,6 +21,7 @@
 #include "afm/utf8.hpp"
 #include "cli_common.hpp"
 #include "commands.hpp"
+#include "plot_common.hpp"
 #include "progress.hpp"
 #include "pulloff_json.hpp"
 
@@ -120,7 +121,7 @@ int run_pulloff(const PulloffCmdOptions& o) {
     std::cerr << fmt::format("afm: warning: group '{}' pools curves of {} different spring constants "
                              "({}); the values per spring constant are reported too, "
                              "--group-by spring_constant separates them\n",
-                             g.key, g.cantilevers.size(), ks);
+                             display_group(g.key, fields), g.cantilevers.size(), ks);
   }
 
   const std::string coverage_name = coverage_description(coverage);
@@ -149,7 +150,7 @@ int run_pulloff(const PulloffCmdOptions& o) {
     fmt::print("pull-off by {} ({} curves, 95 % interval of the mean: {})\n", o.group_by, curves.size(),
                coverage_name);
     for (const auto& g : groups) {
-      fmt::print("\n{}: n = {}{}\n", g.key, g.deflection.n,
+      fmt::print("\n{}: n = {}{}\n", display_group(g.key, fields), g.deflection.n,
                  g.rejected > 0 ? fmt::format(" ({} rejected)", g.rejected) : "");
       if (g.deflection.n == 0) continue;
       // One curve has no spread: its SD and interval are undefined, not zero (the JSON and

@@ -462,7 +462,7 @@ std::size_t ForceMapBuilder::missing() const {
 std::string ForceMapBuilder::note() const {
   std::string s;
   if (failed_ > 0) {
-    s = fmt::format("{} of {} curves failed the analysis and are blank (NaN) cells (", failed_, points_.size());
+    s = fmt::format("{} of {} curves failed the analysis and are blank cells (", failed_, points_.size());
     for (std::size_t i = 0; i < reasons_.size(); ++i)
       s += fmt::format("{}{} {}", i ? ", " : "", reasons_[i].first, reasons_[i].second);
     s += ")";
