@@ -153,7 +153,7 @@ TEST(PulloffSpringConstants, MixedCantileversAreReportedPerSpringConstant) {
   // The two cantilevers the issue names (SiN_FD_plot 1.1841, U3_3 0.31451 N/m).
   EXPECT_EQ(seen.count(1.1841), 1u);
   EXPECT_EQ(seen.count(0.31451), 1u);
-  EXPECT_NE(r.err.find(cat(std::string("afm: warning: group '(none)' pools curves of "), std::to_string(seen.size()),
+  EXPECT_NE(r.err.find(cat(std::string("afm: warning: group 'all curves (no sample in the files)' pools curves of "), std::to_string(seen.size()),
                            " different spring constants")),
             std::string::npos)
       << r.err;
