@@ -142,7 +142,7 @@ PulloffScenario scenario_from_curve(const ForceCurve& c, PulloffScenario s) {
   const Metadata& m = c.meta;
   if (!m.spring_constant_N_per_m) throw MissingMetadata("spring constant", "--spring-constant", m.source_file);
   if (!m.tip_radius_m) throw MissingMetadata("tip radius", "--tip-radius", m.source_file);
-  if (!m.hamaker_J) throw MissingMetadata("Hamaker constant (native key hamaker)", "a native file with hamaker", m.source_file);
+  if (!m.hamaker_J) throw MissingMetadata("Hamaker constant (the curve has no hamaker key)", "--hamaker, e.g. --hamaker 15e-20J", m.source_file);
   s.cantilever_stiffness_N_per_m = *m.spring_constant_N_per_m;
   s.particle_diameter_m = 2.0 * *m.tip_radius_m;
   s.hamaker_tip_sample_J = *m.hamaker_J;
