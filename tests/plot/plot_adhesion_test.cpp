@@ -3,6 +3,7 @@
 // the synthetic force map (data/samples/force-map-8x8); `afm plot` and `afm report`.
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
 #include <fstream>
 #include <numeric>
@@ -121,6 +122,38 @@ TEST(PlotAdhesion, SeparationAxisPutsContactAtZero) {
   const double d0 = s.deflection[0] - r.approach_baseline.at(s.z_m[0]);
   EXPECT_NEAR(f.series[0].x[0], ((r.contact.z_m - s.z_m[0]) + d0) * 1e9, 1e-9);
   EXPECT_NEAR(f.series[0].y[0], d0 * 1e9, 1e-9);
+  // Issue 21: the snap-off jump is not drawn as a diagonal: the retract line breaks (an
+  // undefined point) right after the snap-off sample, which the pull-off marker sits on.
+  const auto& ret = f.series[1];
+  ASSERT_GT(ret.x.size(), *r.snap_off_index + 2);
+  EXPECT_TRUE(std::isnan(ret.x[*r.snap_off_index + 1]));
+  EXPECT_EQ(std::count_if(ret.x.begin(), ret.x.end(), [](double v) { return std::isnan(v); }), 1);
+  const auto* off = marker(f, "pull-off");
+  ASSERT_NE(off, nullptr);
+  EXPECT_DOUBLE_EQ(off->x, ret.x[*r.snap_off_index]);
+  // The key sits top right, away from the contact at s <= 0; autoscaled axes get room.
+  EXPECT_EQ(f.key, "top right");
+  EXPECT_GT(f.pad, 0.0);
+}
+
+// Issue 21: a marker kind keeps its glyph in every curve figure (vs z, vs separation, with or
+// without a snap-in marker before it).
+TEST(PlotAdhesion, MarkerGlyphsAreFixedPerKind) {
+  const auto c = afm::io::read_all(kSample).at(0);
+  for (bool separation : {false, true}) {
+    fig::CurveFigureOptions fo;
+    fo.separation = separation;
+    fo.annotate = true;
+    const auto f = fig::curve(c, fo);
+    ASSERT_NE(marker(f, "pull-off"), nullptr);
+    EXPECT_EQ(marker(f, "pull-off")->shape, afm::plot::Shape::diamond);
+    EXPECT_EQ(marker(f, "contact point")->shape, afm::plot::Shape::circle);
+    if (const auto* in = marker(f, "snap-in")) {
+      EXPECT_EQ(in->shape, afm::plot::Shape::triangle);
+    }
+    const std::string script = afm::plot::script(f, "x.svg");
+    EXPECT_NE(script.find("with points pt 12 ps 1.8 lw 2 lc rgb \"#D55E00\" title \"pull-off"), std::string::npos);
+  }
 }
 
 TEST(PlotAdhesion, CurveCommandWritesPngAndSvg) {
