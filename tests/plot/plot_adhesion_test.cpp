@@ -3,6 +3,7 @@
 // the synthetic force map (data/samples/force-map-8x8); `afm plot` and `afm report`.
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
 #include <fstream>
 #include <numeric>
@@ -121,6 +122,38 @@ TEST(PlotAdhesion, SeparationAxisPutsContactAtZero) {
   const double d0 = s.deflection[0] - r.approach_baseline.at(s.z_m[0]);
   EXPECT_NEAR(f.series[0].x[0], ((r.contact.z_m - s.z_m[0]) + d0) * 1e9, 1e-9);
   EXPECT_NEAR(f.series[0].y[0], d0 * 1e9, 1e-9);
+  // Issue 21: the snap-off jump is not drawn as a diagonal: the retract line breaks (an
+  // undefined point) right after the snap-off sample, which the pull-off marker sits on.
+  const auto& ret = f.series[1];
+  ASSERT_GT(ret.x.size(), *r.snap_off_index + 2);
+  EXPECT_TRUE(std::isnan(ret.x[*r.snap_off_index + 1]));
+  EXPECT_EQ(std::count_if(ret.x.begin(), ret.x.end(), [](double v) { return std::isnan(v); }), 1);
+  const auto* off = marker(f, "pull-off");
+  ASSERT_NE(off, nullptr);
+  EXPECT_DOUBLE_EQ(off->x, ret.x[*r.snap_off_index]);
+  // The key sits top right, away from the contact at s <= 0; autoscaled axes get room.
+  EXPECT_EQ(f.key, "top right");
+  EXPECT_GT(f.pad, 0.0);
+}
+
+// Issue 21: a marker kind keeps its glyph in every curve figure (vs z, vs separation, with or
+// without a snap-in marker before it).
+TEST(PlotAdhesion, MarkerGlyphsAreFixedPerKind) {
+  const auto c = afm::io::read_all(kSample).at(0);
+  for (bool separation : {false, true}) {
+    fig::CurveFigureOptions fo;
+    fo.separation = separation;
+    fo.annotate = true;
+    const auto f = fig::curve(c, fo);
+    ASSERT_NE(marker(f, "pull-off"), nullptr);
+    EXPECT_EQ(marker(f, "pull-off")->shape, afm::plot::Shape::diamond);
+    EXPECT_EQ(marker(f, "contact point")->shape, afm::plot::Shape::circle);
+    if (const auto* in = marker(f, "snap-in")) {
+      EXPECT_EQ(in->shape, afm::plot::Shape::triangle);
+    }
+    const std::string script = afm::plot::script(f, "x.svg");
+    EXPECT_NE(script.find("with points pt 12 ps 1.8 lw 2 lc rgb \"#D55E00\" title \"pull-off"), std::string::npos);
+  }
 }
 
 TEST(PlotAdhesion, CurveCommandWritesPngAndSvg) {
@@ -171,12 +204,16 @@ TEST(PlotAdhesion, PulloffDistributionOfPcFindsGroupsAB) {
   EXPECT_EQ(f.series[0].y.size(), 8u);
   EXPECT_DOUBLE_EQ(std::accumulate(f.series[0].y.begin(), f.series[0].y.end(), 0.0), 60.0);
   EXPECT_NEAR(f.series[0].x[0], 0.5 * (d.bin_edges[0] + d.bin_edges[1]) * 1e9, 1e-9);
-  ASSERT_NE(series(f, "population A"), nullptr);
-  ASSERT_NE(series(f, "population B"), nullptr);
+  // Each population's key entry carries its weight and mean +- 95 % (no label floats on the plot).
+  ASSERT_NE(series(f, fmt::format("A ({:.2f}): mean {:.2f} ± {:.2f} nm", d.mixture.populations[0].weight,
+                                  d.mixture.populations[0].summary.mean * 1e9, d.mixture.populations[0].summary.ci95 * 1e9)),
+            nullptr);
+  ASSERT_NE(series(f, "B ("), nullptr);
+  for (const auto& l : f.lines) EXPECT_EQ(l.label, "");
   ASSERT_EQ(f.lines.size(), 2u);
   EXPECT_NEAR(f.lines[0].value, d.mixture.populations[0].summary.mean * 1e9, 1e-9);
   // A fitted population's curve integrates (sum x bin width) to its weight x n curves.
-  const auto* a = series(f, "population A");
+  const auto* a = series(f, "A (");
   double area = 0;
   for (std::size_t i = 1; i < a->x.size(); ++i) area += 0.5 * (a->y[i] + a->y[i - 1]) * (a->x[i] - a->x[i - 1]);
   const double w_nm = (d.bin_edges.back() - d.bin_edges.front()) / 8 * 1e9;
@@ -195,8 +232,8 @@ TEST(PlotAdhesion, PulloffCommandGroupsAsAfmPulloff) {
   EXPECT_NE(r.out.find("mica: n = 29, rejected 0"), std::string::npos) << r.out;
   EXPECT_NE(r.out.find("populations 2"), std::string::npos) << r.out;
   const std::string svg = slurp(dir / "p.svg");
-  for (const char* s : {"pull-off force F (nN)", "curves per bin (count)", "PC: n = 60", "mica: n = 29",
-                        "population A", "population B"})
+  for (const char* s : {"pull-off force F (nN)", "curves per bin (count)", "pull-off distribution: PC", "n = 60",
+                        "pull-off distribution: mica", "n = 29", "A (0.", "B (0."})
     EXPECT_NE(svg.find(s), std::string::npos) << s;
   // The mean printed by `afm plot pulloff` is the one `afm pulloff` prints for the group.
   auto p = afm::test::run_afm("pulloff " + files + " --group-by sample --json");
