@@ -36,6 +36,8 @@ struct Channel {
   std::string entry;                ///< the .dat entry the values came from
 };
 
+struct ArchiveImpl;
+
 class Archive {
  public:
   /// Opens the archive. Throws ParseError naming the file (not a zip, no
@@ -71,8 +73,7 @@ class Archive {
   ForceCurve curve(std::size_t i) const;
 
  private:
-  struct Impl;
-  std::unique_ptr<Impl> impl_;
+  std::unique_ptr<ArchiveImpl> impl_;  ///< jpk_archive.hpp
 };
 
 }  // namespace afm::io::detail::jpk

@@ -14,5 +14,6 @@ list(APPEND AFM_SOURCES
   src/io/afmformats.cpp
   src/io/hdf5_check.cpp
   src/io/jpk.cpp
+  src/io/jpk_archive.cpp
   src/io/jpk_properties.cpp
 )
