@@ -175,33 +175,47 @@ void SetpointOptions::validate() const {
   }
 }
 
-SetpointResult analyze_setpoints(const SetpointSeries& s, const SetpointOptions& o) {
-  s.validate();
-  o.validate();
+namespace {
+
+/// The readings' set-points, raw H0 and dH1 + dH2, and the loads N0 = k H0, dN (SI).
+struct Readings {
+  std::vector<double> x, h0, dh, N0, dN;
+};
+
+Readings readings_of(const SetpointSeries& s, double scale_H0, double scale_dH) {
   const double k = s.spring_constant_N_per_m;
-  const double zs = s.z_sensitivity_m_per_V.value_or(1.0);
-  const double scale_H0 = s.H0_in_volts ? zs : 1.0;
-  const double scale_dH = s.dH_in_volts ? zs : 1.0;
   const std::size_t n_all = s.readings.size();
-
-  std::vector<double> x(n_all), h0(n_all), dh(n_all), N0(n_all), dN(n_all);
+  Readings r{std::vector<double>(n_all), std::vector<double>(n_all), std::vector<double>(n_all),
+             std::vector<double>(n_all), std::vector<double>(n_all)};
   for (std::size_t i = 0; i < n_all; ++i) {
-    x[i] = s.readings[i].setpoint;
-    h0[i] = s.readings[i].H0;
-    dh[i] = s.readings[i].dH_sum;
-    N0[i] = k * scale_H0 * h0[i];
-    dN[i] = k * scale_dH * dh[i];
+    r.x[i] = s.readings[i].setpoint;
+    r.h0[i] = s.readings[i].H0;
+    r.dh[i] = s.readings[i].dH_sum;
+    r.N0[i] = k * scale_H0 * r.h0[i];
+    r.dN[i] = k * scale_dH * r.dh[i];
   }
+  return r;
+}
 
-  // Group readings by set-point (equal within 1e-9 of the set-point span).
+/// Readings grouped by set-point (equal within `tol`, 1e-9 of the set-point span), in
+/// ascending load: the adhesion side first.
+struct Grouping {
+  std::vector<Group> groups;
+  double tol = 0.0;
+};
+
+Grouping group_by_setpoint(const Readings& rd) {
+  const auto& x = rd.x;
+  const std::size_t n_all = x.size();
   std::vector<std::size_t> order(n_all);
   for (std::size_t i = 0; i < n_all; ++i) order[i] = i;
   std::stable_sort(order.begin(), order.end(), [&](auto a, auto b) { return x[a] < x[b]; });
   const double span = x[order.back()] - x[order.front()];
-  const double tol = std::max(std::fabs(span), std::fabs(x[order.back()])) * 1e-9;
-  std::vector<Group> groups;
+  Grouping out;
+  out.tol = std::max(std::fabs(span), std::fabs(x[order.back()])) * 1e-9;
+  auto& groups = out.groups;
   for (auto i : order) {
-    if (groups.empty() || std::fabs(x[i] - groups.back().setpoint) > tol) {
+    if (groups.empty() || std::fabs(x[i] - groups.back().setpoint) > out.tol) {
       groups.push_back(Group{x[i], {}, 0.0, 0.0});
     }
     groups.back().rows.push_back(i);
@@ -214,168 +228,162 @@ SetpointResult analyze_setpoints(const SetpointSeries& s, const SetpointOptions&
   }
   for (auto& g : groups) {
     for (auto r : g.rows) {
-      g.N0 += N0[r];
-      g.dN += dN[r];
+      g.N0 += rd.N0[r];
+      g.dN += rd.dN[r];
     }
     g.N0 /= static_cast<double>(g.rows.size());
     g.dN /= static_cast<double>(g.rows.size());
   }
-  // Ascending load: the adhesion side first.
   std::stable_sort(groups.begin(), groups.end(), [](const Group& a, const Group& b) { return a.N0 < b.N0; });
+  return out;
+}
 
-  SetpointResult res;
-  res.warnings = s.warnings;
-  const double G = geometry_factor(s.geometry);
-  res.geometry_factor = G;
-  std::vector<std::string> regime(groups.size());
-  std::size_t begin = 0, end = groups.size();
-  if (o.linear_range) {
-    res.range_method = "--linear-range";
-    const double lo = o.linear_range->first * s.setpoint_unit_factor;
-    const double hi = o.linear_range->second * s.setpoint_unit_factor;
-    std::vector<std::size_t> inside;
-    for (std::size_t i = 0; i < groups.size(); ++i) {
-      const bool in = groups[i].setpoint >= lo - tol && groups[i].setpoint <= hi + tol;
-      regime[i] = in ? "linear" : "outside --linear-range";
-      if (in) inside.push_back(i);
-    }
-    if (inside.size() < 3) {
-      throw InvalidArgument(fmt::format(
-          "friction setpoint: --linear-range {:g},{:g} holds {} set-point{}; need at least 3",
-          o.linear_range->first, o.linear_range->second, inside.size(), inside.size() == 1 ? "" : "s"));
-    }
-    begin = inside.front();
-    end = inside.back() + 1;
-    if (end - begin != inside.size()) {
-      throw InvalidArgument("friction setpoint: the set-points in --linear-range are not contiguous in load");
-    }
-    for (std::size_t i = begin; i < end; ++i) {
-      if (groups[i].N0 <= 0.0) {
-        res.warnings.push_back("set-point " + setpoint_label(groups[i].setpoint, s) +
-                               " in --linear-range has a non-positive normal load (adhesion regime)");
-      }
-    }
-  } else {
-    res.range_method = fmt::format("auto: N0 > 0, then the lowest-load set-point dropped while it misses "
-                                   "the line through the others (t test, alpha {:g})", o.lack_of_fit_alpha);
-    while (begin < groups.size() && groups[begin].N0 <= 0.0) {
-      regime[begin] = "adhesion (N0 <= 0)";
-      ++begin;
-    }
-    const std::size_t positive = groups.size() - begin;
-    if (positive == 0) {
-      throw InvalidArgument(fmt::format(
-          "friction setpoint: all {} set-points are in the adhesion regime (normal load "
-          "N0 = k H0 <= 0 at every set-point); the method needs set-points with a positive load",
-          groups.size()));
-    }
-    if (positive < 3) {
-      throw InvalidArgument(fmt::format(
-          "friction setpoint: only {} set-point{} outside the adhesion regime (N0 > 0); need at least 3",
-          positive, positive == 1 ? " is" : "s are"));
-    }
-    while (end - begin > 3 && end_point_p_value(groups, begin, end, x, dN) < o.lack_of_fit_alpha) {
-      regime[begin] = "near-adhesion nonlinear";
-      ++begin;
-    }
-    if (linearity_p_value(groups, begin, end, x, dN) < o.lack_of_fit_alpha) {
-      res.warnings.push_back("dN1 + dN2 is not linear over the set-points used (lack-of-fit F test "
-                             "at the same alpha); mu is a slope over a curved range");
-    }
-    for (std::size_t i = begin; i < end; ++i) regime[i] = "linear";
+/// The linear region: groups [begin, end), and each group's regime.
+struct LinearRange {
+  std::size_t begin = 0, end = 0;
+  std::vector<std::string> regime;
+};
+
+/// --linear-range: the groups whose set-point lies in it (contiguous in load, at least 3).
+LinearRange given_range(const Grouping& gr, const SetpointSeries& s, const SetpointOptions& o,
+                        SetpointResult& res) {
+  const auto& groups = gr.groups;
+  LinearRange r{0, groups.size(), std::vector<std::string>(groups.size())};
+  res.range_method = "--linear-range";
+  const double lo = o.linear_range->first * s.setpoint_unit_factor;
+  const double hi = o.linear_range->second * s.setpoint_unit_factor;
+  std::vector<std::size_t> inside;
+  for (std::size_t i = 0; i < groups.size(); ++i) {
+    const bool in = groups[i].setpoint >= lo - gr.tol && groups[i].setpoint <= hi + gr.tol;
+    r.regime[i] = in ? "linear" : "outside --linear-range";
+    if (in) inside.push_back(i);
   }
+  if (inside.size() < 3) {
+    throw InvalidArgument(fmt::format(
+        "friction setpoint: --linear-range {:g},{:g} holds {} set-point{}; need at least 3",
+        o.linear_range->first, o.linear_range->second, inside.size(), inside.size() == 1 ? "" : "s"));
+  }
+  r.begin = inside.front();
+  r.end = inside.back() + 1;
+  if (r.end - r.begin != inside.size()) {
+    throw InvalidArgument("friction setpoint: the set-points in --linear-range are not contiguous in load");
+  }
+  for (std::size_t i = r.begin; i < r.end; ++i) {
+    if (groups[i].N0 <= 0.0) {
+      res.warnings.push_back("set-point " + setpoint_label(groups[i].setpoint, s) +
+                             " in --linear-range has a non-positive normal load (adhesion regime)");
+    }
+  }
+  return r;
+}
 
-  // The two regressions over the readings of the linear region (raw units).
+/// Automatic: N0 > 0, then the lowest-load set-point dropped while it misses the line
+/// through the others (docs/friction.md).
+LinearRange auto_range(const std::vector<Group>& groups, const Readings& rd, const SetpointOptions& o,
+                       SetpointResult& res) {
+  LinearRange r{0, groups.size(), std::vector<std::string>(groups.size())};
+  res.range_method = fmt::format("auto: N0 > 0, then the lowest-load set-point dropped while it misses "
+                                 "the line through the others (t test, alpha {:g})", o.lack_of_fit_alpha);
+  while (r.begin < groups.size() && groups[r.begin].N0 <= 0.0) {
+    r.regime[r.begin] = "adhesion (N0 <= 0)";
+    ++r.begin;
+  }
+  const std::size_t positive = groups.size() - r.begin;
+  if (positive == 0) {
+    throw InvalidArgument(fmt::format(
+        "friction setpoint: all {} set-points are in the adhesion regime (normal load "
+        "N0 = k H0 <= 0 at every set-point); the method needs set-points with a positive load",
+        groups.size()));
+  }
+  if (positive < 3) {
+    throw InvalidArgument(fmt::format(
+        "friction setpoint: only {} set-point{} outside the adhesion regime (N0 > 0); need at least 3",
+        positive, positive == 1 ? " is" : "s are"));
+  }
+  while (r.end - r.begin > 3 && end_point_p_value(groups, r.begin, r.end, rd.x, rd.dN) < o.lack_of_fit_alpha) {
+    r.regime[r.begin] = "near-adhesion nonlinear";
+    ++r.begin;
+  }
+  if (linearity_p_value(groups, r.begin, r.end, rd.x, rd.dN) < o.lack_of_fit_alpha) {
+    res.warnings.push_back("dN1 + dN2 is not linear over the set-points used (lack-of-fit F test "
+                           "at the same alpha); mu is a slope over a curved range");
+  }
+  for (std::size_t i = r.begin; i < r.end; ++i) r.regime[i] = "linear";
+  return r;
+}
+
+/// The two regressions over the readings of the linear region (raw units).
+struct Regressions {
+  LineFit h0, dh;
+  double cov_b = 0.0;  ///< covariance of the two slopes
+  double lo = 0.0, hi = 0.0;  ///< set-point range used
+};
+
+Regressions regress(const std::vector<Group>& groups, const LinearRange& r, const Readings& rd) {
   std::vector<double> xs, ys_h0, ys_dh;
   double lo = std::numeric_limits<double>::infinity(), hi = -lo;
-  for (std::size_t i = begin; i < end; ++i) {
+  for (std::size_t i = r.begin; i < r.end; ++i) {
     lo = std::min(lo, groups[i].setpoint);
     hi = std::max(hi, groups[i].setpoint);
-    for (auto r : groups[i].rows) {
-      xs.push_back(x[r]);
-      ys_h0.push_back(h0[r]);
-      ys_dh.push_back(dh[r]);
+    for (auto row : groups[i].rows) {
+      xs.push_back(rd.x[row]);
+      ys_h0.push_back(rd.h0[row]);
+      ys_dh.push_back(rd.dh[row]);
     }
   }
-  const LineFit f_h0 = detail::fit_line(xs, ys_h0);
-  const LineFit f_dh = detail::fit_line(xs, ys_dh);
-  if (!(f_h0.slope != 0.0)) {
+  Regressions f{detail::fit_line(xs, ys_h0), detail::fit_line(xs, ys_dh), 0.0, lo, hi};
+  if (!(f.h0.slope != 0.0)) {
     throw InvalidArgument("friction setpoint: H0 does not change with the set-point (slope 0); "
                           "d setpoint / d N0 is undefined");
   }
-  const double cov_b = detail::slope_covariance(xs, ys_h0, f_h0, ys_dh, f_dh);
+  f.cov_b = detail::slope_covariance(xs, ys_h0, f.h0, ys_dh, f.dh);
+  return f;
+}
 
-  // mu and its sensitivities by forward-mode automatic differentiation (ceres::Jet).
-  using J = ceres::Jet<double, 7>;
-  enum { kBH0, kBdH, kK, kZs, kLc, kHt, kTh };
-  const std::array<double, 7> value{f_h0.slope, f_dh.slope, k, zs,
-                                    s.geometry.cantilever_length_m, s.geometry.tip_height_m,
-                                    s.geometry.cantilever_angle_rad};
-  std::array<J, 7> v;
-  for (int i = 0; i < 7; ++i) v[static_cast<std::size_t>(i)] = J(value[static_cast<std::size_t>(i)], i);
+enum { kBH0, kBdH, kK, kZs, kLc, kHt, kTh, kInputs };
+
+/// mu, its gradient over the 7 inputs (forward-mode automatic differentiation, ceres::Jet)
+/// and the inputs' values and standard uncertainties.
+struct MuInputs {
+  std::array<double, kInputs> value{}, u{}, grad{};
+  double mu = 0.0;
+};
+
+MuInputs mu_and_gradient(const SetpointSeries& s, const Regressions& f, double zs) {
+  using J = ceres::Jet<double, kInputs>;
+  MuInputs m;
+  m.value = {f.h0.slope, f.dh.slope, s.spring_constant_N_per_m, zs,
+             s.geometry.cantilever_length_m, s.geometry.tip_height_m, s.geometry.cantilever_angle_rad};
+  std::array<J, kInputs> v;
+  for (int i = 0; i < kInputs; ++i) v[static_cast<std::size_t>(i)] = J(m.value[static_cast<std::size_t>(i)], i);
   const J sH0 = s.H0_in_volts ? v[kZs] : J(1.0);
   const J sdH = s.dH_in_volts ? v[kZs] : J(1.0);
   const J mu = detail::ruan_bhushan_mu(v[kBH0], v[kBdH], v[kK], sH0, sdH, v[kLc], v[kHt], v[kTh]);
-
+  m.mu = mu.a;
+  for (int i = 0; i < kInputs; ++i) m.grad[static_cast<std::size_t>(i)] = mu.v[i];
   // Covariance of the inputs: the slopes' 2x2 block from the fits, the rest independent.
-  std::array<double, 7> u{f_h0.slope_se,
-                          f_dh.slope_se,
-                          s.spring_constant_u95_N_per_m / kNormal95,
-                          (s.H0_in_volts || s.dH_in_volts) ? s.z_sensitivity_u95_m_per_V / kNormal95 : 0.0,
-                          s.geometry.cantilever_length_u95_m / kNormal95,
-                          s.geometry.tip_height_u95_m / kNormal95,
-                          s.geometry.cantilever_angle_u95_rad / kNormal95};
-  const auto& g = mu.v;
-  const double var_slopes = g[kBH0] * g[kBH0] * u[kBH0] * u[kBH0] +
-                            g[kBdH] * g[kBdH] * u[kBdH] * u[kBdH] +
-                            2.0 * g[kBH0] * g[kBdH] * cov_b;
-  double var = std::max(0.0, var_slopes);
-  for (int i = kK; i <= kTh; ++i) var += g[i] * g[i] * u[static_cast<std::size_t>(i)] * u[static_cast<std::size_t>(i)];
-  // The automatic range is itself uncertain near the adhesion regime (issue 15, item 11).
-  const double var_range =
-      o.linear_range ? 0.0
-                     : range_choice_variance(groups, begin, end, x, h0, dh,
-                                             (scale_dH / scale_H0) * detail::ruan_bhushan_geometry_factor(
-                                                                         value[kLc], value[kHt], value[kTh]));
-  var += var_range;
-  const double uc = std::sqrt(var);
-  // Welch-Satterthwaite (JCGM 100, G.4): the slope term has n - 2 degrees of freedom, the
-  // type-B terms infinitely many.
-  const double dof_s = f_h0.dof();
-  double nu = std::numeric_limits<double>::infinity();
-  // The range-choice term is a squared bias estimated from one difference of two slopes,
-  // (mu_b - mu)^2 - (V_b - V): a variance from one squared deviation, 1 degree of freedom
-  // (JCGM 100, G.4.2; the nested alternatives are nearly the same comparison). Counted as
-  // infinitely many, the interval covered the true mu 92.9 % of the time on the
-  // (N + F_adh)^(2/3) series (tests/friction/setpoint_range_test.cpp); with 1, 96.1 %.
-  constexpr double kRangeChoiceDof = 1.0;
-  if (var_slopes > 0.0 && dof_s > 0.0)
-    nu = var * var / (var_slopes * var_slopes / dof_s + var_range * var_range / kRangeChoiceDof);
-  if (!(dof_s > 0.0)) {
-    throw InvalidArgument("friction setpoint: the linear region has only 2 readings; no degrees of "
-                          "freedom are left for the slope uncertainty");
-  }
-  res.mu = mu.a;
-  res.standard_uncertainty = uc;
-  res.effective_dof = nu;
-  res.coverage_factor = detail::t_quantile(0.95, nu);
-  res.u95 = res.coverage_factor * uc;
-  res.slope_N0 = k * scale_H0 * f_h0.slope;
-  res.slope_dN = k * scale_dH * f_dh.slope;
-  res.slope_N0_se = std::fabs(k * scale_H0) * f_h0.slope_se;
-  res.slope_dN_se = std::fabs(k * scale_dH) * f_dh.slope_se;
-  res.slopes_correlation = (f_h0.slope_se > 0.0 && f_dh.slope_se > 0.0)
-                               ? cov_b / (f_h0.slope_se * f_dh.slope_se) : 0.0;
-  res.linear_range = {lo / s.setpoint_unit_factor, hi / s.setpoint_unit_factor};
+  m.u = {f.h0.slope_se,
+         f.dh.slope_se,
+         s.spring_constant_u95_N_per_m / kNormal95,
+         (s.H0_in_volts || s.dH_in_volts) ? s.z_sensitivity_u95_m_per_V / kNormal95 : 0.0,
+         s.geometry.cantilever_length_u95_m / kNormal95,
+         s.geometry.tip_height_u95_m / kNormal95,
+         s.geometry.cantilever_angle_u95_rad / kNormal95};
+  return m;
+}
 
-  const char* names[7] = {"slope H0 (raw)", "slope dH1+dH2 (raw)", "spring constant",
-                          "z sensitivity", "cantilever length", "tip height", "cantilever angle"};
-  for (int i = 0; i < 7; ++i) {
+/// The uncertainty budget: one term per input, the range choice, the slopes' covariance.
+void add_budget(const SetpointSeries& s, const MuInputs& m, double cov_b, double var, double var_range,
+                SetpointResult& res) {
+  const auto& g = m.grad;
+  const char* names[kInputs] = {"slope H0 (raw)", "slope dH1+dH2 (raw)", "spring constant",
+                                "z sensitivity", "cantilever length", "tip height", "cantilever angle"};
+  for (std::size_t i = 0; i < kInputs; ++i) {
     if (i == kZs && !(s.H0_in_volts || s.dH_in_volts)) continue;
     UncertaintyTerm t;
     t.name = names[i];
-    t.value = value[static_cast<std::size_t>(i)];
-    t.standard_uncertainty = u[static_cast<std::size_t>(i)];
+    t.value = m.value[i];
+    t.standard_uncertainty = m.u[i];
     t.sensitivity = g[i];
     const double c = g[i] * g[i] * t.standard_uncertainty * t.standard_uncertainty;
     t.variance_share = var > 0.0 ? c / var : 0.0;
@@ -397,22 +405,99 @@ SetpointResult analyze_setpoints(const SetpointSeries& s, const SetpointOptions&
     t.variance_share = 2.0 * g[kBH0] * g[kBdH] * cov_b / var;
     res.budget.push_back(t);
   }
+}
 
+/// mu with its combined standard uncertainty (GUM, JCGM 100), effective degrees of
+/// freedom, 95 % interval and budget.
+void propagate(const SetpointSeries& s, const SetpointOptions& o, const Grouping& gr, const LinearRange& r,
+               const Readings& rd, const Regressions& f, double scale_H0, double scale_dH,
+               SetpointResult& res) {
+  const MuInputs m = mu_and_gradient(s, f, s.z_sensitivity_m_per_V.value_or(1.0));
+  const auto& g = m.grad;
+  const auto& u = m.u;
+  const double var_slopes = g[kBH0] * g[kBH0] * u[kBH0] * u[kBH0] +
+                            g[kBdH] * g[kBdH] * u[kBdH] * u[kBdH] +
+                            2.0 * g[kBH0] * g[kBdH] * f.cov_b;
+  double var = std::max(0.0, var_slopes);
+  for (std::size_t i = kK; i <= kTh; ++i) var += g[i] * g[i] * u[i] * u[i];
+  // The automatic range is itself uncertain near the adhesion regime (issue 15, item 11).
+  const double var_range =
+      o.linear_range ? 0.0
+                     : range_choice_variance(gr.groups, r.begin, r.end, rd.x, rd.h0, rd.dh,
+                                             (scale_dH / scale_H0) * detail::ruan_bhushan_geometry_factor(
+                                                                         m.value[kLc], m.value[kHt], m.value[kTh]));
+  var += var_range;
+  const double uc = std::sqrt(var);
+  // Welch-Satterthwaite (JCGM 100, G.4): the slope term has n - 2 degrees of freedom, the
+  // type-B terms infinitely many.
+  const double dof_s = f.h0.dof();
+  double nu = std::numeric_limits<double>::infinity();
+  // The range-choice term is a squared bias estimated from one difference of two slopes,
+  // (mu_b - mu)^2 - (V_b - V): a variance from one squared deviation, 1 degree of freedom
+  // (JCGM 100, G.4.2; the nested alternatives are nearly the same comparison). Counted as
+  // infinitely many, the interval covered the true mu 92.9 % of the time on the
+  // (N + F_adh)^(2/3) series (tests/friction/setpoint_range_test.cpp); with 1, 96.1 %.
+  constexpr double kRangeChoiceDof = 1.0;
+  if (var_slopes > 0.0 && dof_s > 0.0)
+    nu = var * var / (var_slopes * var_slopes / dof_s + var_range * var_range / kRangeChoiceDof);
+  if (!(dof_s > 0.0)) {
+    throw InvalidArgument("friction setpoint: the linear region has only 2 readings; no degrees of "
+                          "freedom are left for the slope uncertainty");
+  }
+  const double k = s.spring_constant_N_per_m;
+  res.mu = m.mu;
+  res.standard_uncertainty = uc;
+  res.effective_dof = nu;
+  res.coverage_factor = detail::t_quantile(0.95, nu);
+  res.u95 = res.coverage_factor * uc;
+  res.slope_N0 = k * scale_H0 * f.h0.slope;
+  res.slope_dN = k * scale_dH * f.dh.slope;
+  res.slope_N0_se = std::fabs(k * scale_H0) * f.h0.slope_se;
+  res.slope_dN_se = std::fabs(k * scale_dH) * f.dh.slope_se;
+  res.slopes_correlation = (f.h0.slope_se > 0.0 && f.dh.slope_se > 0.0)
+                               ? f.cov_b / (f.h0.slope_se * f.dh.slope_se) : 0.0;
+  res.linear_range = {f.lo / s.setpoint_unit_factor, f.hi / s.setpoint_unit_factor};
+  add_budget(s, m, f.cov_b, var, var_range, res);
+}
+
+/// One result row per set-point: loads, friction, used or why not.
+void add_groups(const SetpointSeries& s, const std::vector<Group>& groups, const LinearRange& r,
+                SetpointResult& res) {
   for (std::size_t i = 0; i < groups.size(); ++i) {
     SetpointGroup sg;
     sg.setpoint = groups[i].setpoint / s.setpoint_unit_factor;
     sg.readings = groups[i].rows.size();
     sg.N0_mean_N = groups[i].N0;
     sg.dN_mean_N = groups[i].dN;
-    sg.friction_mean_N = groups[i].dN * G;
-    sg.used = i >= begin && i < end;
-    sg.regime = regime[i];
+    sg.friction_mean_N = groups[i].dN * res.geometry_factor;
+    sg.used = i >= r.begin && i < r.end;
+    sg.regime = r.regime[i];
     if (sg.used) res.points_used += sg.readings;
     else res.points_excluded += sg.readings;
-    if (!sg.used && regime[i] != "outside --linear-range") res.adhesion_setpoints.push_back(sg.setpoint);
+    if (!sg.used && r.regime[i] != "outside --linear-range") res.adhesion_setpoints.push_back(sg.setpoint);
     res.groups.push_back(sg);
   }
   std::sort(res.adhesion_setpoints.begin(), res.adhesion_setpoints.end());
+}
+
+}  // namespace
+
+SetpointResult analyze_setpoints(const SetpointSeries& s, const SetpointOptions& o) {
+  s.validate();
+  o.validate();
+  const double zs = s.z_sensitivity_m_per_V.value_or(1.0);
+  const double scale_H0 = s.H0_in_volts ? zs : 1.0;
+  const double scale_dH = s.dH_in_volts ? zs : 1.0;
+  const Readings rd = readings_of(s, scale_H0, scale_dH);
+  const Grouping gr = group_by_setpoint(rd);
+
+  SetpointResult res;
+  res.warnings = s.warnings;
+  res.geometry_factor = geometry_factor(s.geometry);
+  const LinearRange r = o.linear_range ? given_range(gr, s, o, res) : auto_range(gr.groups, rd, o, res);
+  const Regressions f = regress(gr.groups, r, rd);
+  propagate(s, o, gr, r, rd, f, scale_H0, scale_dH, res);
+  add_groups(s, gr.groups, r, res);
   if (!(res.mu > 0.0)) {
     res.warnings.push_back("mu is not positive: dN1 + dN2 falls as the load rises; check the sign "
                            "convention of dH1 and dH2 (both corrections positive)");
