@@ -271,6 +271,7 @@ struct Channel {
   std::optional<double> ramp_m;               // when the file gives it as a length
   double ramp_precision = 0.0;                // relative, of the printed ramp size
   std::size_t scale_line = 0;
+  std::size_t length_line = 0;  // line of \Data length
 
   bool is_deflection() const {
     const auto l = lower(tag + " " + name + " " + sens);
@@ -348,12 +349,9 @@ struct FileLayout {
   std::vector<std::string> warnings;
 };
 
-FileLayout layout(const Header& h, std::string_view bytes, const std::string& file) {
-  FileLayout L;
-  const std::uint64_t size = bytes.size();
+/// Operating mode, force-volume grid, Zsens and the piezo velocities.
+void read_scan_settings(const Header& h, const std::string& file, std::uint64_t size, FileLayout& L) {
   auto find = [&](std::string_view sec, std::string_view key) { return h.find(sec, key); };
-
-  // Operating mode and grid.
   if (auto e = find("ciao scan list", "operating mode")) {
     L.force_volume = lower(e->value).find("force volume") != std::string::npos;
     L.base.extra["Operating mode"] = e->value;
@@ -385,155 +383,176 @@ FileLayout layout(const Header& h, std::string_view bytes, const std::string& fi
   if (auto e = find("ciao force list", "reverse vel.")) {
     if (auto v = leading_number(e->value); v && *v > 0) L.rev_vel_V_per_s = v;
   }
-  // A fall-back ramp from the force list ("\@4:Ramp size Zsweep").
-  std::optional<double> list_ramp_V;
-  double list_ramp_precision = 0.0;
-  if (auto e = find("ciao force list", "ramp size zsweep")) {
+}
+
+/// What the force list gives every channel that does not say otherwise.
+struct ListDefaults {
+  std::optional<double> ramp_V;  ///< "\@4:Ramp size Zsweep", a fall-back ramp
+  double ramp_precision = 0.0;
+  std::uint64_t n_ext = 0, n_ret = 0;  ///< Samps/line
+};
+
+ListDefaults force_list_defaults(const Header& h, std::uint64_t size) {
+  ListDefaults d;
+  if (auto e = h.find("ciao force list", "ramp size zsweep")) {
     auto s = parse_scaled(e->value);
     if (s.hard && s.hard_unit == "V") {
-      list_ramp_V = std::abs(*s.hard);
-      list_ramp_precision = s.hard_precision;
+      d.ramp_V = std::abs(*s.hard);
+      d.ramp_precision = s.hard_precision;
     }
   }
-  std::uint64_t default_ext = 0, default_ret = 0;
-  if (auto e = find("ciao force list", "samps/line")) {
+  if (auto e = h.find("ciao force list", "samps/line")) {
     std::string_view rest;
     if (auto a = leading_number(e->value, &rest); a && *a > 0 && *a <= static_cast<double>(size)) {
-      default_ext = static_cast<std::uint64_t>(*a);
+      d.n_ext = static_cast<std::uint64_t>(*a);
       auto b = leading_number(rest);
-      default_ret = b && *b > 0 && *b <= static_cast<double>(size) ? static_cast<std::uint64_t>(*b) : default_ext;
+      d.n_ret = b && *b > 0 && *b <= static_cast<double>(size) ? static_cast<std::uint64_t>(*b) : d.n_ext;
     }
   }
+  return d;
+}
 
-  std::size_t ordinal = 0;
-  for (const auto& sec : h.sections) {
-    if (sec.name != "ciao force image list") continue;
-    Channel ch;
-    ch.index = ordinal++;
-    ch.section_label = "Ciao force image list #" + std::to_string(ch.index + 1);
-    const auto& lbl = ch.section_label;
-    const Entry* off = sec.find("data offset");
-    const Entry* len = sec.find("data length");
-    if (!off || !len) fail_at(file, sec.line, lbl, "channel without '\\Data offset' or '\\Data length'");
-    ch.offset = header_uint(off, file, lbl, size);
-    ch.length = header_uint(len, file, lbl, size);
-    if (ch.length == 0) {
-      fail_at(file, len->line, lbl + " \\Data length", "zero-length force data");
-    }
-    if (ch.offset > size || ch.length > size - ch.offset) {
-      FileLocation where;
-      where.line = len->line;
-      where.byte_offset = ch.offset;
-      where.entry = lbl + " \\Data offset/\\Data length";
-      throw ParseError(file, where,
-                       std::string(kReader) + ": data at byte " + std::to_string(ch.offset) + " + " +
-                           std::to_string(ch.length) + " bytes runs past the end of the file (" +
-                           std::to_string(size) + " bytes): truncated file or lying header");
-    }
-    if (ch.offset < h.end) {
-      fail_at(file, off->line, lbl + " \\Data offset",
-              "data offset " + std::to_string(ch.offset) + " lies inside the text header (which ends at byte " +
-                  std::to_string(h.end) + ")");
-    }
-    ch.n_ext = default_ext;
-    ch.n_ret = default_ret;
-    if (auto e = sec.find("samps/line")) {
-      std::string_view rest;
-      auto a = leading_number(e->value, &rest);
-      if (!a || *a <= 0 || *a != std::floor(*a) || *a > static_cast<double>(size)) {
-        fail_at(file, e->line, lbl + " \\Samps/line", "expected a positive sample count, found '" + e->value + "'");
-      }
-      ch.n_ext = static_cast<std::uint64_t>(*a);
-      auto b = leading_number(rest);
-      ch.n_ret = (b && *b > 0 && *b == std::floor(*b) && *b <= static_cast<double>(size))
-                     ? static_cast<std::uint64_t>(*b) : ch.n_ext;
-    }
-    if (ch.n_ext == 0) fail_at(file, sec.line, lbl, "no '\\Samps/line' (samples per segment)");
-    if (auto e = sec.find("image data")) {
-      const auto& v = e->value;
-      if (auto a = v.find('['), b = v.find(']'); a != std::string::npos && b != std::string::npos && b > a)
-        ch.tag = v.substr(a + 1, b - a - 1);
-      if (auto a = v.find('"'), b = v.rfind('"'); a != std::string::npos && b > a)
-        ch.name = v.substr(a + 1, b - a - 1);
-    }
-    if (auto e = sec.find("spring constant")) {
-      if (auto v = leading_number(e->value); v && *v > 0) ch.spring_constant = v;
-    }
-    const Entry* zs = sec.find("z scale");
-    if (!zs) fail_at(file, sec.line, lbl, "channel without '\\@4:Z scale' (V/LSB unknown)");
-    ch.scale_line = zs->line;
-    Scaled s = parse_scaled(zs->value);
-    if (!s.per_lsb || *s.per_lsb == 0.0) {
-      fail_at(file, zs->line, lbl + " \\" + zs->raw_key,
-              "expected '(<scale> V/LSB)', found '" + zs->value + "'");
-    }
-    double unit = 1.0;
-    if (starts_with(s.per_lsb_unit, "mV")) unit = 1e-3;
-    ch.volts_per_lsb = *s.per_lsb * unit;
-    ch.sens = s.sens;
-    ch.sens_value_m_per_V = sensitivity_m_per_V(h, s.sens);
-    if (auto e = sec.find("ramp size")) {
-      auto r = parse_scaled(e->value);
-      if (r.hard && r.hard_unit == "V") ch.ramp_V = std::abs(*r.hard);
-      else if (r.hard && !r.hard_unit.empty()) ch.ramp_m = std::abs(*r.hard) * length_factor(r.hard_unit);
-      ch.ramp_precision = r.hard_precision;
-    }
-    if (!ch.ramp_V && !ch.ramp_m) {
-      ch.ramp_V = list_ramp_V;
-      ch.ramp_precision = list_ramp_precision;
-    }
-
-    // Sample width and curve count (\Bytes/pixel lies in v9 files).
-    const std::uint64_t per_curve = ch.n_ext + ch.n_ret;
-    std::uint64_t bpp_header = 2;
-    if (auto e = sec.find("bytes/pixel")) {
-      if (auto v = leading_number(e->value); v && (*v == 2 || *v == 4)) bpp_header = static_cast<std::uint64_t>(*v);
-    }
-    const std::uint64_t want_curves = L.force_volume ? static_cast<std::uint64_t>(*L.nx) * *L.ny : 1;
-    if (want_curves > size || per_curve > size / want_curves) {
-      fail_at(file, len->line, lbl, "samples per curve x curves exceeds the file size");
-    }
-    const std::uint64_t samples = want_curves * per_curve;
-    if (ch.length % samples == 0 && (ch.length / samples == 2 || ch.length / samples == 4)) {
-      ch.bytes_per_sample = ch.length / samples;
-      ch.curves = want_curves;
-      if (ch.bytes_per_sample != bpp_header) {
-        L.warnings.push_back(lbl + ": \\Bytes/pixel says " + std::to_string(bpp_header) +
-                             " but Data length / samples = " + std::to_string(ch.bytes_per_sample) +
-                             "; using " + std::to_string(ch.bytes_per_sample) + "-byte samples");
-      }
-    } else if (ch.length % (bpp_header * per_curve) == 0) {
-      ch.bytes_per_sample = bpp_header;
-      ch.curves = ch.length / (bpp_header * per_curve);
-      L.warnings.push_back(lbl + ": Data length " + std::to_string(ch.length) + " holds " +
-                           std::to_string(ch.curves) + " curves of " + std::to_string(per_curve) +
-                           " samples, the header promises " + std::to_string(want_curves) +
-                           "; reading what is there");
-    } else {
-      fail_at(file, len->line, lbl + " \\Data length",
-              "Data length " + std::to_string(ch.length) + " is not " + std::to_string(samples) +
-                  " samples (" + std::to_string(want_curves) + " curves x " + std::to_string(ch.n_ext) +
-                  " + " + std::to_string(ch.n_ret) + ") of 2 or 4 bytes");
-    }
-    // int32 data with 8 fractional bits: every sample's low byte is 0x00 or 0xFF.
-    if (ch.bytes_per_sample == 4) {
-      const char* p = bytes.data() + ch.offset;
-      bool fractional = true;
-      for (std::uint64_t i = 0; i < ch.length; i += 4) {
-        const auto lo = static_cast<unsigned char>(p[i]);
-        if (lo != 0x00 && lo != 0xFF) {
-          fractional = false;
-          break;
-        }
-      }
-      if (fractional) {
-        ch.fraction = 1.0 / 256.0;
-        L.warnings.push_back(lbl + ": int32 samples carry 8 fractional bits (every low byte is 0x00/0xFF); "
-                                   "divided by 256 before the V/LSB scale");
-      }
-    }
-    L.channels.push_back(std::move(ch));
+/// Where a channel's data lie (\Data offset, \Data length) and its samples per segment.
+void read_extent(const Section& sec, const Header& h, const std::string& file, std::uint64_t size,
+                 const ListDefaults& defaults, Channel& ch) {
+  const auto& lbl = ch.section_label;
+  const Entry* off = sec.find("data offset");
+  const Entry* len = sec.find("data length");
+  if (!off || !len) fail_at(file, sec.line, lbl, "channel without '\\Data offset' or '\\Data length'");
+  ch.offset = header_uint(off, file, lbl, size);
+  ch.length = header_uint(len, file, lbl, size);
+  ch.length_line = len->line;
+  if (ch.length == 0) {
+    fail_at(file, len->line, lbl + " \\Data length", "zero-length force data");
   }
+  if (ch.offset > size || ch.length > size - ch.offset) {
+    FileLocation where;
+    where.line = len->line;
+    where.byte_offset = ch.offset;
+    where.entry = lbl + " \\Data offset/\\Data length";
+    throw ParseError(file, where,
+                     std::string(kReader) + ": data at byte " + std::to_string(ch.offset) + " + " +
+                         std::to_string(ch.length) + " bytes runs past the end of the file (" +
+                         std::to_string(size) + " bytes): truncated file or lying header");
+  }
+  if (ch.offset < h.end) {
+    fail_at(file, off->line, lbl + " \\Data offset",
+            "data offset " + std::to_string(ch.offset) + " lies inside the text header (which ends at byte " +
+                std::to_string(h.end) + ")");
+  }
+  ch.n_ext = defaults.n_ext;
+  ch.n_ret = defaults.n_ret;
+  if (auto e = sec.find("samps/line")) {
+    std::string_view rest;
+    auto a = leading_number(e->value, &rest);
+    if (!a || *a <= 0 || *a != std::floor(*a) || *a > static_cast<double>(size)) {
+      fail_at(file, e->line, lbl + " \\Samps/line", "expected a positive sample count, found '" + e->value + "'");
+    }
+    ch.n_ext = static_cast<std::uint64_t>(*a);
+    auto b = leading_number(rest);
+    ch.n_ret = (b && *b > 0 && *b == std::floor(*b) && *b <= static_cast<double>(size))
+                   ? static_cast<std::uint64_t>(*b) : ch.n_ext;
+  }
+  if (ch.n_ext == 0) fail_at(file, sec.line, lbl, "no '\\Samps/line' (samples per segment)");
+}
+
+/// The channel's name and tag, spring constant, V/LSB scale, sensitivity and ramp.
+void read_scale(const Section& sec, const Header& h, const std::string& file, const ListDefaults& defaults,
+                Channel& ch) {
+  const auto& lbl = ch.section_label;
+  if (auto e = sec.find("image data")) {
+    const auto& v = e->value;
+    if (auto a = v.find('['), b = v.find(']'); a != std::string::npos && b != std::string::npos && b > a)
+      ch.tag = v.substr(a + 1, b - a - 1);
+    if (auto a = v.find('"'), b = v.rfind('"'); a != std::string::npos && b > a)
+      ch.name = v.substr(a + 1, b - a - 1);
+  }
+  if (auto e = sec.find("spring constant")) {
+    if (auto v = leading_number(e->value); v && *v > 0) ch.spring_constant = v;
+  }
+  const Entry* zs = sec.find("z scale");
+  if (!zs) fail_at(file, sec.line, lbl, "channel without '\\@4:Z scale' (V/LSB unknown)");
+  ch.scale_line = zs->line;
+  Scaled s = parse_scaled(zs->value);
+  if (!s.per_lsb || *s.per_lsb == 0.0) {
+    fail_at(file, zs->line, lbl + " \\" + zs->raw_key,
+            "expected '(<scale> V/LSB)', found '" + zs->value + "'");
+  }
+  double unit = 1.0;
+  if (starts_with(s.per_lsb_unit, "mV")) unit = 1e-3;
+  ch.volts_per_lsb = *s.per_lsb * unit;
+  ch.sens = s.sens;
+  ch.sens_value_m_per_V = sensitivity_m_per_V(h, s.sens);
+  if (auto e = sec.find("ramp size")) {
+    auto r = parse_scaled(e->value);
+    if (r.hard && r.hard_unit == "V") ch.ramp_V = std::abs(*r.hard);
+    else if (r.hard && !r.hard_unit.empty()) ch.ramp_m = std::abs(*r.hard) * length_factor(r.hard_unit);
+    ch.ramp_precision = r.hard_precision;
+  }
+  if (!ch.ramp_V && !ch.ramp_m) {
+    ch.ramp_V = defaults.ramp_V;
+    ch.ramp_precision = defaults.ramp_precision;
+  }
+}
+
+/// Sample width and curve count (\Bytes/pixel lies in v9 files), and int32 samples with
+/// 8 fractional bits.
+void read_sample_layout(const Section& sec, std::string_view bytes, const std::string& file, FileLayout& L,
+                        Channel& ch) {
+  const std::uint64_t size = bytes.size();
+  const auto& lbl = ch.section_label;
+  const std::uint64_t per_curve = ch.n_ext + ch.n_ret;
+  std::uint64_t bpp_header = 2;
+  if (auto e = sec.find("bytes/pixel")) {
+    if (auto v = leading_number(e->value); v && (*v == 2 || *v == 4)) bpp_header = static_cast<std::uint64_t>(*v);
+  }
+  const std::uint64_t want_curves = L.force_volume ? static_cast<std::uint64_t>(*L.nx) * *L.ny : 1;
+  if (want_curves > size || per_curve > size / want_curves) {
+    fail_at(file, ch.length_line, lbl, "samples per curve x curves exceeds the file size");
+  }
+  const std::uint64_t samples = want_curves * per_curve;
+  if (ch.length % samples == 0 && (ch.length / samples == 2 || ch.length / samples == 4)) {
+    ch.bytes_per_sample = ch.length / samples;
+    ch.curves = want_curves;
+    if (ch.bytes_per_sample != bpp_header) {
+      L.warnings.push_back(lbl + ": \\Bytes/pixel says " + std::to_string(bpp_header) +
+                           " but Data length / samples = " + std::to_string(ch.bytes_per_sample) +
+                           "; using " + std::to_string(ch.bytes_per_sample) + "-byte samples");
+    }
+  } else if (ch.length % (bpp_header * per_curve) == 0) {
+    ch.bytes_per_sample = bpp_header;
+    ch.curves = ch.length / (bpp_header * per_curve);
+    L.warnings.push_back(lbl + ": Data length " + std::to_string(ch.length) + " holds " +
+                         std::to_string(ch.curves) + " curves of " + std::to_string(per_curve) +
+                         " samples, the header promises " + std::to_string(want_curves) +
+                         "; reading what is there");
+  } else {
+    fail_at(file, ch.length_line, lbl + " \\Data length",
+            "Data length " + std::to_string(ch.length) + " is not " + std::to_string(samples) +
+                " samples (" + std::to_string(want_curves) + " curves x " + std::to_string(ch.n_ext) +
+                " + " + std::to_string(ch.n_ret) + ") of 2 or 4 bytes");
+  }
+  // int32 data with 8 fractional bits: every sample's low byte is 0x00 or 0xFF.
+  if (ch.bytes_per_sample == 4) {
+    const char* p = bytes.data() + ch.offset;
+    bool fractional = true;
+    for (std::uint64_t i = 0; i < ch.length; i += 4) {
+      const auto lo = static_cast<unsigned char>(p[i]);
+      if (lo != 0x00 && lo != 0xFF) {
+        fractional = false;
+        break;
+      }
+    }
+    if (fractional) {
+      ch.fraction = 1.0 / 256.0;
+      L.warnings.push_back(lbl + ": int32 samples carry 8 fractional bits (every low byte is 0x00/0xFF); "
+                                 "divided by 256 before the V/LSB scale");
+    }
+  }
+}
+
+/// The deflection channel and a usable Height Sensor channel (else z from the ramp).
+void choose_channels(const std::string& file, FileLayout& L) {
   if (L.channels.empty()) {
     fail_at(file, 0, "Ciao force image list", "no '\\*Ciao force image list' section: no force data");
   }
@@ -559,11 +578,11 @@ FileLayout layout(const Header& h, std::string_view bytes, const std::string& fi
     fail_at(file, L.deflection->scale_line, L.deflection->section_label,
             "z unknown: no Height Sensor channel, and no '\\@4:Ramp size' with '\\@Sens. Zsens'");
   }
+}
 
-  // Metadata shared by every curve.
+/// Calibration and speeds shared by every curve.
+void shared_calibration(FileLayout& L) {
   Metadata& m = L.base;
-  m.format = "nanoscope";
-  m.source_file = file;
   const Channel& d = *L.deflection;
   m.spring_constant_N_per_m = d.spring_constant;
   if (!m.spring_constant_N_per_m) {
@@ -585,6 +604,13 @@ FileLayout layout(const Header& h, std::string_view bytes, const std::string& fi
     if (L.rev_vel_V_per_s && *L.rev_vel_V_per_s != *L.fwd_vel_V_per_s)
       m.retract_velocity_m_per_s = *L.rev_vel_V_per_s * *L.zsens_m_per_V;
   }
+}
+
+/// Tip radius, date, instrument, software and the header values worth keeping.
+void shared_description(const Header& h, FileLayout& L) {
+  auto find = [&](std::string_view sec, std::string_view key) { return h.find(sec, key); };
+  Metadata& m = L.base;
+  const Channel& d = *L.deflection;
   if (auto e = h.find_any("tip radius")) {
     if (auto v = leading_number(e->value); v && *v > 0) m.tip_radius_m = *v * 1e-9;
   }
@@ -614,6 +640,29 @@ FileLayout layout(const Header& h, std::string_view bytes, const std::string& fi
   m.extra["channels"] = chans;
   m.extra["deflection_channel"] = d.name;
   m.extra["bytes_per_sample"] = std::to_string(d.bytes_per_sample);
+}
+
+FileLayout layout(const Header& h, std::string_view bytes, const std::string& file) {
+  FileLayout L;
+  const std::uint64_t size = bytes.size();
+  read_scan_settings(h, file, size, L);
+  const ListDefaults defaults = force_list_defaults(h, size);
+  std::size_t ordinal = 0;
+  for (const auto& sec : h.sections) {
+    if (sec.name != "ciao force image list") continue;
+    Channel ch;
+    ch.index = ordinal++;
+    ch.section_label = "Ciao force image list #" + std::to_string(ch.index + 1);
+    read_extent(sec, h, file, size, defaults, ch);
+    read_scale(sec, h, file, defaults, ch);
+    read_sample_layout(sec, bytes, file, L, ch);
+    L.channels.push_back(std::move(ch));
+  }
+  choose_channels(file, L);
+  L.base.format = "nanoscope";
+  L.base.source_file = file;
+  shared_calibration(L);
+  shared_description(h, L);
   return L;
 }
 
