@@ -89,6 +89,14 @@ run sample_fit_auto fit --json --model auto "$s"
 run sample_fit_jkr fit --json --model jkr "$s"
 run sample_convert convert "$s" -o "$tmp/convert.csv"
 cp "$tmp/convert.csv" "$out/sample_convert.csv" 2>/dev/null
+# the generic delimited reader on the same table (by name, by position, without a segment column)
+dl=(--format delimited --spring-constant 0.485N/m)
+run sample_delimited_name pulloff --json -q "${dl[@]}" --columns segment:segment,z_nm:z:nm,deflection_nm:deflection:nm "$s"
+grep -v '^#' "$s" | cut -d, -f2,3 >"$tmp/noseg.csv"
+run sample_delimited_pos inspect --json "${dl[@]}" --columns z:nm,deflection:nm "$tmp/noseg.csv"
+run sample_delimited_missing inspect "${dl[@]}" --columns z_nm:z:nm,nope:deflection:nm "$tmp/noseg.csv"
+run sample_delimited_noseg inspect --json "${dl[@]}" --columns z_nm:z:nm,deflection_nm:deflection:nm "$tmp/noseg.csv"
+run sample_delimited_bad inspect "${dl[@]}" --columns z_nm:z:nm,nope:deflection:nm "$s"
 run map_inspect inspect --json data/samples/force-map-8x8/*.csv.gz
 run map_pulloff pulloff --json -q --group-by file data/samples/force-map-8x8/*.csv.gz
 
