@@ -221,90 +221,145 @@ bool is_data_row(std::string_view line, std::size_t text_cells, RowInfo& info,
   return best <= text_cells && best < cells.size();
 }
 
-ForceCurve parse(const FileData& fd, const std::string& columns) {
-  const std::string& file = fd.display;
-  bool by_name = false;
-  std::vector<Spec> specs = parse_columns_option(columns, by_name);
-  const bool has_segment_col =
-      std::any_of(specs.begin(), specs.end(), [](const Spec& s) { return s.q == Quantity::segment; });
-  ForceCurve curve;
-  curve.meta.format = "delimited";
-  curve.meta.source_file = file;
-  curve.meta.extra["columns"] = columns;
+/// Segment boundaries [begin, end) with kinds.
+struct Cut {
+  std::size_t begin, end;
+  SegmentKind kind;
+  std::string label;
+};
 
-  FastLines cur(without_bom(fd.view()));
-  std::string_view line;
-  std::vector<std::string_view> cells;
-  std::string prev_line, prev_comment;
-  std::size_t prev_no = 0, comment_no = 0;
-  RowInfo info;
-  std::size_t first_data = 0;
-  while (cur.next(line)) {
-    std::string_view t = trim(line);
-    if (t.empty()) continue;
-    if (t.front() == '#') {
-      prev_comment = std::string(trim(t.substr(1)));
-      comment_no = cur.line_number();
-      continue;
-    }
-    if (is_data_row(t, has_segment_col ? 1 : 0, info, cells)) {
-      first_data = cur.line_number();
-      break;
-    }
-    prev_line = std::string(t);
-    prev_no = cur.line_number();
+bool equal_ignoring_case(const std::string& a, const std::string& b) {
+  return std::equal(a.begin(), a.end(), b.begin(), b.end(), [](char x, char y) {
+    return std::tolower(static_cast<unsigned char>(x)) == std::tolower(static_cast<unsigned char>(y));
+  });
+}
+
+/// Reads a generic table through the --columns mapping: the first data row, the header,
+/// each mapping's column, the rows, then the segments (a segment column or z's turning
+/// point).
+class DelimitedParser {
+ public:
+  DelimitedParser(const FileData& fd, const std::string& columns)
+      : file_(fd.display), specs_(parse_columns_option(columns, by_name_)), cur_(without_bom(fd.view())) {
+    has_segment_col_ =
+        std::any_of(specs_.begin(), specs_.end(), [](const Spec& s) { return s.q == Quantity::segment; });
+    curve_.meta.format = "delimited";
+    curve_.meta.source_file = file_;
+    curve_.meta.extra["columns"] = columns;
   }
-  if (first_data == 0) {
-    throw ParseError(file, {},
-                     std::string(kReader) + (prev_no > 0 ? ": no numeric data rows (header only?)"
-                                                         : ": no numeric data rows"));
+
+  ForceCurve parse() {
+    find_first_data();
+    find_header();
+    map_columns();
+    name_specs();
+    read_rows();
+    const std::vector<Cut> cuts = has_segment_col_ ? cuts_by_label() : cuts_by_turning_point();
+    make_segments(cuts);
+    return std::move(curve_);
   }
-  const std::size_t ncells = cells.size();
-  // The header: the line just above the data when it has as many cells, else a comment.
-  std::vector<std::string> header;
-  std::size_t header_line = 0;
-  std::vector<std::string_view> hc;
-  for (const auto& [text, no] : {std::pair{prev_line, prev_no}, std::pair{prev_comment, comment_no}}) {
-    if (no == 0 || no > first_data) continue;
-    cut_cells(text, info.delim, hc);
-    if (hc.size() == ncells) {
-      for (auto c : hc) header.emplace_back(c);
-      header_line = no;
-      break;
+
+ private:
+  const std::string& file_;
+  bool by_name_ = false;
+  std::vector<Spec> specs_;
+  bool has_segment_col_ = false;
+  ForceCurve curve_;
+  FastLines cur_;
+  std::string_view line_;
+  std::vector<std::string_view> cells_;
+  std::string prev_line_, prev_comment_;
+  std::size_t prev_no_ = 0, comment_no_ = 0;
+  RowInfo info_;
+  std::size_t first_data_ = 0, ncells_ = 0;
+  std::vector<std::string> header_;
+  std::size_t header_line_ = 0;
+  std::vector<std::size_t> col_of_;
+  // Rows into flat columns first; segments are cut afterwards.
+  std::vector<double> z_, defl_, time_, hm_, lat_;
+  std::vector<std::string> labels_;
+  std::vector<std::size_t> row_lines_;
+
+  /// Skips comments and text lines up to the first numeric row (kept in cells_).
+  void find_first_data() {
+    while (cur_.next(line_)) {
+      std::string_view t = trim(line_);
+      if (t.empty()) continue;
+      if (t.front() == '#') {
+        prev_comment_ = std::string(trim(t.substr(1)));
+        comment_no_ = cur_.line_number();
+        continue;
+      }
+      if (is_data_row(t, has_segment_col_ ? 1 : 0, info_, cells_)) {
+        first_data_ = cur_.line_number();
+        break;
+      }
+      prev_line_ = std::string(t);
+      prev_no_ = cur_.line_number();
     }
+    if (first_data_ == 0) {
+      throw ParseError(file_, {},
+                       std::string(kReader) + (prev_no_ > 0 ? ": no numeric data rows (header only?)"
+                                                            : ": no numeric data rows"));
+    }
+    ncells_ = cells_.size();
   }
-  if (header_line > 0) {
-    for (std::size_t i = 0; i < header.size(); ++i)
+
+  /// The header: the line just above the data when it has as many cells, else a comment.
+  void find_header() {
+    std::vector<std::string_view> hc;
+    for (const auto& [text, no] : {std::pair{prev_line_, prev_no_}, std::pair{prev_comment_, comment_no_}}) {
+      if (no == 0 || no > first_data_) continue;
+      cut_cells(text, info_.delim, hc);
+      if (hc.size() == ncells_) {
+        for (auto c : hc) header_.emplace_back(c);
+        header_line_ = no;
+        break;
+      }
+    }
+    if (header_line_ == 0) return;
+    for (std::size_t i = 0; i < header_.size(); ++i)
       for (std::size_t j = 0; j < i; ++j)
-        if (!header[i].empty() && header[i] == header[j]) {
+        if (!header_[i].empty() && header_[i] == header_[j]) {
           FileLocation where;
-          where.line = header_line;
+          where.line = header_line_;
           where.column = i + 1;
-          throw ParseError(file, where,
-                           fmt::format("{}: duplicate column '{}' in the header", kReader, header[i]));
+          throw ParseError(file_, where,
+                           fmt::format("{}: duplicate column '{}' in the header", kReader, header_[i]));
         }
   }
-  // Column index of every spec.
-  std::vector<std::size_t> col_of(specs.size());
-  if (by_name) {
-    if (header_line == 0) {
+
+  /// Column index of every spec.
+  void map_columns() {
+    col_of_.assign(specs_.size(), 0);
+    if (by_name_) {
+      map_by_name();
+      return;
+    }
+    if (specs_.size() > ncells_) {
       FileLocation where;
-      where.line = first_data;
-      throw ParseError(file, where,
+      where.line = first_data_;
+      throw ParseError(file_, where,
+                       fmt::format("{}: --columns maps {} columns, the first data row has {} cells",
+                                   kReader, specs_.size(), ncells_));
+    }
+    for (std::size_t k = 0; k < specs_.size(); ++k) col_of_[k] = k;
+  }
+
+  /// By header name: exact first, then ignoring case.
+  void map_by_name() {
+    if (header_line_ == 0) {
+      FileLocation where;
+      where.line = first_data_;
+      throw ParseError(file_, where,
                        fmt::format("{}: --columns maps by name, but the table has no header row",
                                    kReader));
     }
-    for (std::size_t k = 0; k < specs.size(); ++k) {
+    for (std::size_t k = 0; k < specs_.size(); ++k) {
       std::optional<std::size_t> found;
       for (int pass = 0; pass < 2 && !found; ++pass) {
-        for (std::size_t i = 0; i < header.size(); ++i) {
-          const bool eq = pass == 0 ? header[i] == specs[k].name
-                                    : std::equal(header[i].begin(), header[i].end(),
-                                                 specs[k].name.begin(), specs[k].name.end(),
-                                                 [](char a, char b) {
-                                                   return std::tolower(static_cast<unsigned char>(a)) ==
-                                                          std::tolower(static_cast<unsigned char>(b));
-                                                 });
+        for (std::size_t i = 0; i < header_.size(); ++i) {
+          const bool eq = pass == 0 ? header_[i] == specs_[k].name : equal_ignoring_case(header_[i], specs_[k].name);
           if (eq) {
             found = i;
             break;
@@ -313,97 +368,81 @@ ForceCurve parse(const FileData& fd, const std::string& columns) {
       }
       if (!found) {
         std::string names;
-        for (const auto& h : header) names += (names.empty() ? "" : ", ") + h;
+        for (const auto& h : header_) names += (names.empty() ? "" : ", ") + h;
         FileLocation where;
-        where.line = header_line;
-        throw ParseError(file, where,
+        where.line = header_line_;
+        throw ParseError(file_, where,
                          fmt::format("{}: column '{}' (from --columns) is not in the header ({})",
-                                     kReader, specs[k].name, names));
+                                     kReader, specs_[k].name, names));
       }
-      col_of[k] = *found;
-    }
-  } else {
-    if (specs.size() > ncells) {
-      FileLocation where;
-      where.line = first_data;
-      throw ParseError(file, where,
-                       fmt::format("{}: --columns maps {} columns, the first data row has {} cells",
-                                   kReader, specs.size(), ncells));
-    }
-    for (std::size_t k = 0; k < specs.size(); ++k) col_of[k] = k;
-  }
-  for (std::size_t k = 0; k < specs.size(); ++k) {
-    if (header_line > 0 && specs[k].q != Quantity::skip) {
-      specs[k].name = header[col_of[k]].empty() ? specs[k].name : header[col_of[k]];
-    } else if (specs[k].name.empty()) {
-      specs[k].name = fmt::format("column {}", col_of[k] + 1);
+      col_of_[k] = *found;
     }
   }
 
-  // Rows into flat columns first; segments are cut afterwards.
-  std::vector<double> z, defl, time, hm, lat;
-  std::vector<std::string> labels;
-  std::vector<std::size_t> row_lines;
-  auto target = [&](Quantity q) -> std::vector<double>* {
+  void name_specs() {
+    for (std::size_t k = 0; k < specs_.size(); ++k) {
+      if (header_line_ > 0 && specs_[k].q != Quantity::skip) {
+        specs_[k].name = header_[col_of_[k]].empty() ? specs_[k].name : header_[col_of_[k]];
+      } else if (specs_[k].name.empty()) {
+        specs_[k].name = fmt::format("column {}", col_of_[k] + 1);
+      }
+    }
+  }
+
+  std::vector<double>* target(Quantity q) {
     switch (q) {
-      case Quantity::z: return &z;
+      case Quantity::z: return &z_;
       case Quantity::deflection:
-      case Quantity::force: return &defl;
-      case Quantity::time: return &time;
-      case Quantity::height_measured: return &hm;
-      case Quantity::lateral: return &lat;
+      case Quantity::force: return &defl_;
+      case Quantity::time: return &time_;
+      case Quantity::height_measured: return &hm_;
+      case Quantity::lateral: return &lat_;
       case Quantity::segment:
       case Quantity::skip: break;
     }
     return nullptr;
-  };
-  DeflectionUnit dunit = DeflectionUnit::metre;
-  std::string lateral_unit;
-  for (const auto& s : specs) {
-    if (s.q == Quantity::deflection || s.q == Quantity::force) dunit = s.deflection_unit;
-    if (s.q == Quantity::lateral) lateral_unit = s.lateral_unit;
   }
-  auto take_row = [&](std::size_t lineno) {
-    if (cells.size() != ncells) {
-      throw cell_count_error(file, entry_location({}, lineno), kReader, ncells, "cells", cells.size(), cur.at_end());
+
+  void take_row(std::size_t lineno) {
+    if (cells_.size() != ncells_) {
+      throw cell_count_error(file_, entry_location({}, lineno), kReader, ncells_, "cells", cells_.size(),
+                             cur_.at_end());
     }
-    for (std::size_t k = 0; k < specs.size(); ++k) {
-      const Spec& s = specs[k];
-      const std::string_view c = cells[col_of[k]];
+    for (std::size_t k = 0; k < specs_.size(); ++k) {
+      const Spec& s = specs_[k];
+      const std::string_view c = cells_[col_of_[k]];
       if (s.q == Quantity::skip) continue;
       if (s.q == Quantity::segment) {
-        labels.emplace_back(c);
+        labels_.emplace_back(c);
         continue;
       }
       double v = 0.0;
       const char* e = c.data() + c.size();
-      if (scan_number(c.data(), e, v, info.decimal) != e)
-        v = number_cell(c, file, lineno, col_of[k] + 1, s.name, info.decimal == ',');
+      if (scan_number(c.data(), e, v, info_.decimal) != e)
+        v = number_cell(c, file_, lineno, col_of_[k] + 1, s.name, info_.decimal == ',');
       target(s.q)->push_back(v * s.factor);
     }
-    row_lines.push_back(lineno);
-  };
-  take_row(first_data);
-  while (cur.next(line)) {
-    std::string_view t = trim(line);
-    if (t.empty() || t.front() == '#') continue;
-    cut_cells(t, info.delim, cells);
-    take_row(cur.line_number());
+    row_lines_.push_back(lineno);
   }
-  const std::size_t n = z.size();
 
-  // Segment boundaries [begin, end) with kinds.
-  struct Cut {
-    std::size_t begin, end;
-    SegmentKind kind;
-    std::string label;
-  };
-  std::vector<Cut> cuts;
-  if (has_segment_col) {
+  void read_rows() {
+    take_row(first_data_);
+    while (cur_.next(line_)) {
+      std::string_view t = trim(line_);
+      if (t.empty() || t.front() == '#') continue;
+      cut_cells(t, info_.delim, cells_);
+      take_row(cur_.line_number());
+    }
+  }
+
+  /// Segments from the segment column: a new segment where the label changes.
+  std::vector<Cut> cuts_by_label() const {
+    const std::size_t n = z_.size();
+    std::vector<Cut> cuts;
     for (std::size_t i = 0; i < n; ++i) {
-      if (cuts.empty() || labels[i] != cuts.back().label) {
+      if (cuts.empty() || labels_[i] != cuts.back().label) {
         if (!cuts.empty()) cuts.back().end = i;
-        cuts.push_back({i, n, parse_segment_kind(labels[i]), labels[i]});
+        cuts.push_back({i, n, parse_segment_kind(labels_[i]), labels_[i]});
       }
     }
     // Numeric or boolean labels (0, 1, 2; False, True): first approach, last retract,
@@ -421,14 +460,21 @@ ForceCurve parse(const FileData& fd, const std::string& columns) {
                                               : SegmentKind::dwell;
       } else if (cuts[k].kind == SegmentKind::unknown) {
         FileLocation where;
-        where.line = row_lines[cuts[k].begin];
-        throw ParseError(file, where,
+        where.line = row_lines_[cuts[k].begin];
+        throw ParseError(file_, where,
                          fmt::format("{}: unknown segment name '{}' (expected approach|extend, "
                                      "dwell|pause, retract|withdraw, or segment numbers)",
                                      kReader, cuts[k].label));
       }
     }
-  } else {
+    return cuts;
+  }
+
+  /// Without a segment column: approach up to z's turning point, retract after it.
+  std::vector<Cut> cuts_by_turning_point() {
+    auto& z = z_;
+    const std::size_t n = z.size();
+    std::vector<Cut> cuts;
     const auto [lo, hi] = std::minmax_element(z.begin(), z.end());
     const std::size_t imax = static_cast<std::size_t>(hi - z.begin());
     const std::size_t imin = static_cast<std::size_t>(lo - z.begin());
@@ -437,41 +483,54 @@ ForceCurve parse(const FileData& fd, const std::string& columns) {
       cuts.push_back({imax + 1, n, SegmentKind::retract, "retract"});
     } else if (n >= 2 && imin > 0 && imin + 1 < n) {
       for (double& v : z) v = -v;
-      curve.warnings.push_back(
+      curve_.warnings.push_back(
           "z falls to its turning point: taken as growing away from the sample and negated "
           "(map it as -z:<unit> to say so)");
       cuts.push_back({0, imin + 1, SegmentKind::approach, "approach"});
       cuts.push_back({imin + 1, n, SegmentKind::retract, "retract"});
     } else {
       const bool up = n < 2 || z.back() >= z.front();
-      curve.warnings.push_back(fmt::format(
+      curve_.warnings.push_back(fmt::format(
           "z has no turning point: the table is read as one {} segment (add a segment column to "
           "split it otherwise)",
           up ? "approach" : "retract"));
       cuts.push_back({0, n, up ? SegmentKind::approach : SegmentKind::retract, up ? "approach" : "retract"});
     }
+    return cuts;
   }
-  std::vector<std::size_t> first_lines;
-  auto slice = [](const std::vector<double>& v, std::size_t b, std::size_t e) {
-    return v.empty() ? std::vector<double>{} : std::vector<double>(v.begin() + static_cast<std::ptrdiff_t>(b), v.begin() + static_cast<std::ptrdiff_t>(e));
-  };
-  for (const auto& c : cuts) {
-    Segment s;
-    s.kind = c.kind;
-    s.label = c.label;
-    s.deflection_unit = dunit;
-    s.z_m = slice(z, c.begin, c.end);
-    s.deflection = slice(defl, c.begin, c.end);
-    s.time_s = slice(time, c.begin, c.end);
-    s.height_measured_m = slice(hm, c.begin, c.end);
-    s.lateral = slice(lat, c.begin, c.end);
-    s.lateral_unit = lateral_unit;
-    curve.segments.push_back(std::move(s));
-    first_lines.push_back(row_lines[c.begin]);
+
+  void make_segments(const std::vector<Cut>& cuts) {
+    DeflectionUnit dunit = DeflectionUnit::metre;
+    std::string lateral_unit;
+    for (const auto& s : specs_) {
+      if (s.q == Quantity::deflection || s.q == Quantity::force) dunit = s.deflection_unit;
+      if (s.q == Quantity::lateral) lateral_unit = s.lateral_unit;
+    }
+    auto slice = [](const std::vector<double>& v, std::size_t b, std::size_t e) {
+      return v.empty() ? std::vector<double>{}
+                       : std::vector<double>(v.begin() + static_cast<std::ptrdiff_t>(b),
+                                             v.begin() + static_cast<std::ptrdiff_t>(e));
+    };
+    std::vector<std::size_t> first_lines;
+    for (const auto& c : cuts) {
+      Segment s;
+      s.kind = c.kind;
+      s.label = c.label;
+      s.deflection_unit = dunit;
+      s.z_m = slice(z_, c.begin, c.end);
+      s.deflection = slice(defl_, c.begin, c.end);
+      s.time_s = slice(time_, c.begin, c.end);
+      s.height_measured_m = slice(hm_, c.begin, c.end);
+      s.lateral = slice(lat_, c.begin, c.end);
+      s.lateral_unit = lateral_unit;
+      curve_.segments.push_back(std::move(s));
+      first_lines.push_back(row_lines_[c.begin]);
+    }
+    check_segments(curve_, file_, first_lines);
   }
-  check_segments(curve, file, first_lines);
-  return curve;
-}
+};
+
+ForceCurve parse(const FileData& fd, const std::string& columns) { return DelimitedParser(fd, columns).parse(); }
 
 // Two rows that are numeric tables of at least two cells.
 bool looks_like_table(std::string_view head) {

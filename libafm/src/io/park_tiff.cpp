@@ -170,165 +170,236 @@ int find_channel(const std::vector<ChannelInfo>& ch, std::initializer_list<const
   return -1;
 }
 
-std::vector<ForceCurve> read_park(std::string_view bytes, const std::string& file) {
-  const Tiff t = parse_tiff(bytes, file);
-  ByteReader r(bytes, file, kReader);
-  r.set_order(t.order);
-  auto require_tag = [&](std::uint16_t id, const char* what) -> const Tag& {
-    auto it = t.tags.find(id);
-    if (it == t.tags.end()) {
+/// The spectroscopy header's counts and ramp settings (tag 50438).
+struct SpecHeader {
+  std::int32_t n_channels = 0, resolution = 0, n_points = 0, driving = 0;
+  float fwd = 0, bwd = 0, fwd_speed = 0, bwd_speed = 0;
+};
+
+/// Which channel is which, with their factors to SI (0 when the unit is unknown).
+struct Roles {
+  int iz = -1, iforce = -1, iheight = -1, itime = -1, idefl = -1;
+  double fz = 0.0, fd = 0.0, ft = 0.0, fh = 0.0;
+  DeflectionUnit dunit = DeflectionUnit::volt;
+};
+
+class ParkReader {
+ public:
+  ParkReader(std::string_view bytes, const std::string& file)
+      : bytes_(bytes), file_(file), t_(parse_tiff(bytes, file)), r_(bytes, file, kReader) {
+    r_.set_order(t_.order);
+  }
+
+  std::vector<ForceCurve> read() {
+    check_magic();
+    const Tag& head = require_tag(kTagSpecHeader, "spectroscopy header");
+    const Tag& data = require_tag(kTagSpecData, "spectroscopy data");
+    read_spec_header(head);
+    check_data_size(data);
+    read_channels(head.offset);
+    choose_roles();
+    base_metadata();
+    std::vector<std::string> warnings;
+    if (data.bytes > need_) {
+      warnings.push_back("spectroscopy data has " + std::to_string(data.bytes - need_) +
+                         " bytes more than the header describes; ignored");
+    }
+    std::vector<ForceCurve> curves;
+    std::vector<std::vector<double>> v(static_cast<std::size_t>(h_.n_channels),
+                                       std::vector<double>(static_cast<std::size_t>(h_.resolution)));
+    for (std::size_t p = 0; p < static_cast<std::size_t>(h_.n_points); ++p) {
+      read_point(data, p, v);
+      curves.push_back(curve_of_point(p, v, warnings));
+    }
+    return curves;
+  }
+
+ private:
+  std::string_view bytes_;
+  const std::string& file_;
+  const Tiff t_;
+  ByteReader r_;
+  SpecHeader h_;
+  std::uint64_t need_ = 0;
+  std::vector<ChannelInfo> ch_;
+  Roles ro_;
+  Metadata base_;
+
+  const ChannelInfo& channel(int i) const { return ch_[static_cast<std::size_t>(i)]; }
+
+  const Tag& require_tag(std::uint16_t id, const char* what) const {
+    auto it = t_.tags.find(id);
+    if (it == t_.tags.end()) {
       FileLocation where;
       where.entry = "TIFF tag " + std::to_string(id);
-      throw ParseError(file, where,
+      throw ParseError(file_, where,
                        std::string(kReader) + ": no TIFF tag " + std::to_string(id) + " (" + what +
                            "): not a Park spectroscopy file (a Park image has no force data)");
     }
     const Tag& tag = it->second;
-    if (!r.fits(tag.offset, tag.bytes)) {
+    if (!r_.fits(tag.offset, tag.bytes)) {
       FileLocation where;
       where.byte_offset = tag.offset;
       where.entry = "TIFF tag " + std::to_string(id);
-      throw ParseError(file, where,
+      throw ParseError(file_, where,
                        std::string(kReader) + ": tag " + std::to_string(id) + " (" + what + ") claims " +
                            std::to_string(tag.bytes) + " bytes at byte " + std::to_string(tag.offset) +
-                           ", past the end of the file (" + std::to_string(bytes.size()) + " bytes)");
+                           ", past the end of the file (" + std::to_string(bytes_.size()) + " bytes)");
     }
     return tag;
-  };
-  const Tag& magic = require_tag(kTagMagic, "Park magic number");
-  if (magic.type != 4 || magic.count != 1 || r.u32(magic.offset, "tag 50432") != kParkMagic) {
-    r.fail_field(magic.entry_at, "TIFF tag 50432", "tag 50432 is not Park's magic number 0x0E031301");
-  }
-  const Tag& head = require_tag(kTagSpecHeader, "spectroscopy header");
-  const Tag& data = require_tag(kTagSpecData, "spectroscopy data");
-  const std::uint64_t H = head.offset;
-  if (head.bytes < kSpecFieldsAt + 40) {
-    r.fail_field(head.offset, "TIFF tag 50438",
-                 "spectroscopy header has " + std::to_string(head.bytes) + " bytes; expected at least " +
-                     std::to_string(kSpecFieldsAt + 40));
-  }
-  const std::int32_t n_channels = r.i32(H + 768, "spectroscopy header: channel count");
-  const std::int32_t resolution = r.i32(H + 776, "spectroscopy header: resolution");
-  const std::int32_t n_points = r.i32(H + 780, "spectroscopy header: point count");
-  const std::int32_t driving = r.i32(H + 784, "spectroscopy header: driving source index");
-  const float fwd = r.f32(H + 788, "spectroscopy header: forward");
-  const float bwd = r.f32(H + 792, "spectroscopy header: backward");
-  const float fwd_speed = r.f32(H + 796, "spectroscopy header: forward speed");
-  const float bwd_speed = r.f32(H + 800, "spectroscopy header: backward speed");
-  if (n_channels < 1 || n_channels > static_cast<std::int32_t>(kMaxChannels)) {
-    r.fail_field(H + 768, "spectroscopy header: channel count",
-                 "channel count " + std::to_string(n_channels) + " (expected 1 to 8)");
-  }
-  if (resolution < 1 || n_points < 1) {
-    r.fail_field(H + 776, "spectroscopy header: resolution/points",
-                 "resolution " + std::to_string(resolution) + " and point count " + std::to_string(n_points) +
-                     " must be positive");
-  }
-  const std::uint64_t need = std::uint64_t{4} * static_cast<std::uint64_t>(n_channels) *
-                             static_cast<std::uint64_t>(resolution) * static_cast<std::uint64_t>(n_points);
-  if (data.bytes < need) {
-    FileLocation where;
-    where.byte_offset = data.offset;
-    where.entry = "TIFF tag 50439";
-    throw ParseError(file, where,
-                     std::string(kReader) + ": spectroscopy data has " + std::to_string(data.bytes) +
-                         " bytes; the header promises " + std::to_string(n_points) + " points x " +
-                         std::to_string(n_channels) + " channels x " + std::to_string(resolution) +
-                         " float32 = " + std::to_string(need));
-  }
-  std::vector<ChannelInfo> ch(static_cast<std::size_t>(n_channels));
-  for (std::size_t c = 0; c < ch.size(); ++c) {
-    const std::uint64_t e = H + c * kChannelEntry;
-    ch[c].name = utf16(r.view(e, 64, "channel name"), t.order);
-    ch[c].unit = utf16(r.view(e + 64, 16, "channel unit"), t.order);
-    ch[c].gain = r.f64(e + 80, "channel gain");
-    if (!is_finite_value(ch[c].gain) || ch[c].gain == 0.0) ch[c].gain = 1.0;
-  }
-  int iz = find_channel(ch, {"Z Scan", "Z Height", "Z"});
-  if (iz < 0 && driving >= 0 && driving < n_channels) iz = driving;
-  int iforce = find_channel(ch, {"Force"});
-  int ivolt = find_channel(ch, {"Vertical (A-B)", "A-B", "Deflection"});
-  int iheight = find_channel(ch, {"Z Detector"});
-  int itime = find_channel(ch, {"Time Stamp", "Time"});
-  const int idefl = iforce >= 0 ? iforce : ivolt;
-  if (iz < 0 || idefl < 0) {
-    std::string have;
-    for (const auto& c : ch) have += (have.empty() ? "" : ", ") + ("'" + c.name + "' " + c.unit);
-    FileLocation where;
-    where.entry = "TIFF tag 50438";
-    throw ParseError(file, where,
-                     std::string(kReader) + ": expected a 'Z Scan' and a 'Force' or 'Vertical (A-B)' channel; found " + have);
-  }
-  const double fz = unit_factor(ch[static_cast<std::size_t>(iz)].unit);
-  const double fd = unit_factor(ch[static_cast<std::size_t>(idefl)].unit);
-  if (fz == 0.0 || fd == 0.0) {
-    FileLocation where;
-    where.entry = "TIFF tag 50438";
-    throw ParseError(file, where,
-                     std::string(kReader) + ": unknown unit '" + (fz == 0.0 ? ch[static_cast<std::size_t>(iz)].unit : ch[static_cast<std::size_t>(idefl)].unit) +
-                         "' of channel '" + (fz == 0.0 ? ch[static_cast<std::size_t>(iz)].name : ch[static_cast<std::size_t>(idefl)].name) + "'");
-  }
-  const DeflectionUnit dunit = iforce >= 0 ? DeflectionUnit::newton : DeflectionUnit::volt;
-  const double ft = itime >= 0 ? unit_factor(ch[static_cast<std::size_t>(itime)].unit) : 0.0;
-  const double fh = iheight >= 0 ? unit_factor(ch[static_cast<std::size_t>(iheight)].unit) : 0.0;
-
-  Metadata base;
-  base.format = "park-tiff";
-  base.source_file = file;
-  base.instrument = "Park Systems";
-  base.software = ascii_tag(r, t, 305);
-  const std::string dt = ascii_tag(r, t, 306);  // "2022:11:30 15:26:47"
-  if (dt.size() >= 19 && dt[4] == ':' && dt[7] == ':' && dt[10] == ' ') {
-    base.date = dt.substr(0, 4) + "-" + dt.substr(5, 2) + "-" + dt.substr(8, 2);
-    base.time = dt.substr(11, 8);
-  } else if (!dt.empty()) {
-    base.date = dt;
-  }
-  if (is_finite_value(fwd_speed) && fwd_speed > 0) {
-    base.velocity_m_per_s = static_cast<double>(fwd_speed) * 1e-6;
-    if (is_finite_value(bwd_speed) && bwd_speed > 0 && bwd_speed != fwd_speed)
-      base.retract_velocity_m_per_s = static_cast<double>(bwd_speed) * 1e-6;
-  }
-  std::string names;
-  for (const auto& c : ch) names += (names.empty() ? "" : "; ") + c.name + " [" + c.unit + "]";
-  base.extra["channels"] = names;
-  if (driving >= 0 && driving < n_channels) base.extra["driving_source"] = ch[static_cast<std::size_t>(driving)].name;
-  base.extra["spectroscopy_forward"] = std::to_string(fwd);
-  base.extra["spectroscopy_backward"] = std::to_string(bwd);
-  base.extra["resolution"] = std::to_string(resolution);
-  if (auto it = t.tags.find(kTagImageHeader); it != t.tags.end() && it->second.bytes >= 84 &&
-                                              r.fits(it->second.offset, it->second.bytes)) {
-    const std::uint64_t o = it->second.offset;
-    base.extra["image_type"] = std::to_string(r.i32(o, "image header"));
-    base.extra["source_name"] = utf16(r.view(o + 4, 64, "image header"), t.order);
-    base.extra["image_mode"] = utf16(r.view(o + 68, 16, "image header"), t.order);
   }
 
-  std::vector<std::string> warnings;
-  if (data.bytes > need) {
-    warnings.push_back("spectroscopy data has " + std::to_string(data.bytes - need) +
-                       " bytes more than the header describes; ignored");
+  void check_magic() const {
+    const Tag& magic = require_tag(kTagMagic, "Park magic number");
+    if (magic.type != 4 || magic.count != 1 || r_.u32(magic.offset, "tag 50432") != kParkMagic) {
+      r_.fail_field(magic.entry_at, "TIFF tag 50432", "tag 50432 is not Park's magic number 0x0E031301");
+    }
   }
-  const auto nc = static_cast<std::size_t>(n_channels);
-  const auto res = static_cast<std::size_t>(resolution);
-  std::vector<ForceCurve> curves;
-  std::vector<std::vector<double>> v(nc, std::vector<double>(res));
-  for (std::size_t p = 0; p < static_cast<std::size_t>(n_points); ++p) {
+
+  void read_spec_header(const Tag& head) {
+    const std::uint64_t H = head.offset;
+    if (head.bytes < kSpecFieldsAt + 40) {
+      r_.fail_field(head.offset, "TIFF tag 50438",
+                    "spectroscopy header has " + std::to_string(head.bytes) + " bytes; expected at least " +
+                        std::to_string(kSpecFieldsAt + 40));
+    }
+    h_.n_channels = r_.i32(H + 768, "spectroscopy header: channel count");
+    h_.resolution = r_.i32(H + 776, "spectroscopy header: resolution");
+    h_.n_points = r_.i32(H + 780, "spectroscopy header: point count");
+    h_.driving = r_.i32(H + 784, "spectroscopy header: driving source index");
+    h_.fwd = r_.f32(H + 788, "spectroscopy header: forward");
+    h_.bwd = r_.f32(H + 792, "spectroscopy header: backward");
+    h_.fwd_speed = r_.f32(H + 796, "spectroscopy header: forward speed");
+    h_.bwd_speed = r_.f32(H + 800, "spectroscopy header: backward speed");
+    if (h_.n_channels < 1 || h_.n_channels > static_cast<std::int32_t>(kMaxChannels)) {
+      r_.fail_field(H + 768, "spectroscopy header: channel count",
+                    "channel count " + std::to_string(h_.n_channels) + " (expected 1 to 8)");
+    }
+    if (h_.resolution < 1 || h_.n_points < 1) {
+      r_.fail_field(H + 776, "spectroscopy header: resolution/points",
+                    "resolution " + std::to_string(h_.resolution) + " and point count " +
+                        std::to_string(h_.n_points) + " must be positive");
+    }
+  }
+
+  void check_data_size(const Tag& data) {
+    need_ = std::uint64_t{4} * static_cast<std::uint64_t>(h_.n_channels) *
+            static_cast<std::uint64_t>(h_.resolution) * static_cast<std::uint64_t>(h_.n_points);
+    if (data.bytes < need_) {
+      FileLocation where;
+      where.byte_offset = data.offset;
+      where.entry = "TIFF tag 50439";
+      throw ParseError(file_, where,
+                       std::string(kReader) + ": spectroscopy data has " + std::to_string(data.bytes) +
+                           " bytes; the header promises " + std::to_string(h_.n_points) + " points x " +
+                           std::to_string(h_.n_channels) + " channels x " + std::to_string(h_.resolution) +
+                           " float32 = " + std::to_string(need_));
+    }
+  }
+
+  void read_channels(std::uint64_t H) {
+    ch_.resize(static_cast<std::size_t>(h_.n_channels));
+    for (std::size_t c = 0; c < ch_.size(); ++c) {
+      const std::uint64_t e = H + c * kChannelEntry;
+      ch_[c].name = utf16(r_.view(e, 64, "channel name"), t_.order);
+      ch_[c].unit = utf16(r_.view(e + 64, 16, "channel unit"), t_.order);
+      ch_[c].gain = r_.f64(e + 80, "channel gain");
+      if (!is_finite_value(ch_[c].gain) || ch_[c].gain == 0.0) ch_[c].gain = 1.0;
+    }
+  }
+
+  void choose_roles() {
+    Roles& ro = ro_;
+    ro.iz = find_channel(ch_, {"Z Scan", "Z Height", "Z"});
+    if (ro.iz < 0 && h_.driving >= 0 && h_.driving < h_.n_channels) ro.iz = h_.driving;
+    ro.iforce = find_channel(ch_, {"Force"});
+    const int ivolt = find_channel(ch_, {"Vertical (A-B)", "A-B", "Deflection"});
+    ro.iheight = find_channel(ch_, {"Z Detector"});
+    ro.itime = find_channel(ch_, {"Time Stamp", "Time"});
+    ro.idefl = ro.iforce >= 0 ? ro.iforce : ivolt;
+    if (ro.iz < 0 || ro.idefl < 0) {
+      std::string have;
+      for (const auto& c : ch_) have += (have.empty() ? "" : ", ") + ("'" + c.name + "' " + c.unit);
+      FileLocation where;
+      where.entry = "TIFF tag 50438";
+      throw ParseError(file_, where,
+                       std::string(kReader) + ": expected a 'Z Scan' and a 'Force' or 'Vertical (A-B)' channel; found " + have);
+    }
+    ro.fz = unit_factor(channel(ro.iz).unit);
+    ro.fd = unit_factor(channel(ro.idefl).unit);
+    if (ro.fz == 0.0 || ro.fd == 0.0) {
+      const ChannelInfo& bad = ro.fz == 0.0 ? channel(ro.iz) : channel(ro.idefl);
+      FileLocation where;
+      where.entry = "TIFF tag 50438";
+      throw ParseError(file_, where,
+                       std::string(kReader) + ": unknown unit '" + bad.unit + "' of channel '" + bad.name + "'");
+    }
+    ro.dunit = ro.iforce >= 0 ? DeflectionUnit::newton : DeflectionUnit::volt;
+    ro.ft = ro.itime >= 0 ? unit_factor(channel(ro.itime).unit) : 0.0;
+    ro.fh = ro.iheight >= 0 ? unit_factor(channel(ro.iheight).unit) : 0.0;
+  }
+
+  void base_metadata() {
+    Metadata& base = base_;
+    base.format = "park-tiff";
+    base.source_file = file_;
+    base.instrument = "Park Systems";
+    base.software = ascii_tag(r_, t_, 305);
+    const std::string dt = ascii_tag(r_, t_, 306);  // "2022:11:30 15:26:47"
+    if (dt.size() >= 19 && dt[4] == ':' && dt[7] == ':' && dt[10] == ' ') {
+      base.date = dt.substr(0, 4) + "-" + dt.substr(5, 2) + "-" + dt.substr(8, 2);
+      base.time = dt.substr(11, 8);
+    } else if (!dt.empty()) {
+      base.date = dt;
+    }
+    if (is_finite_value(h_.fwd_speed) && h_.fwd_speed > 0) {
+      base.velocity_m_per_s = static_cast<double>(h_.fwd_speed) * 1e-6;
+      if (is_finite_value(h_.bwd_speed) && h_.bwd_speed > 0 && h_.bwd_speed != h_.fwd_speed)
+        base.retract_velocity_m_per_s = static_cast<double>(h_.bwd_speed) * 1e-6;
+    }
+    std::string names;
+    for (const auto& c : ch_) names += (names.empty() ? "" : "; ") + c.name + " [" + c.unit + "]";
+    base.extra["channels"] = names;
+    if (h_.driving >= 0 && h_.driving < h_.n_channels) base.extra["driving_source"] = channel(h_.driving).name;
+    base.extra["spectroscopy_forward"] = std::to_string(h_.fwd);
+    base.extra["spectroscopy_backward"] = std::to_string(h_.bwd);
+    base.extra["resolution"] = std::to_string(h_.resolution);
+    if (auto it = t_.tags.find(kTagImageHeader); it != t_.tags.end() && it->second.bytes >= 84 &&
+                                                 r_.fits(it->second.offset, it->second.bytes)) {
+      const std::uint64_t o = it->second.offset;
+      base.extra["image_type"] = std::to_string(r_.i32(o, "image header"));
+      base.extra["source_name"] = utf16(r_.view(o + 4, 64, "image header"), t_.order);
+      base.extra["image_mode"] = utf16(r_.view(o + 68, 16, "image header"), t_.order);
+    }
+  }
+
+  /// Point p's samples of every channel, times the channel gain.
+  void read_point(const Tag& data, std::size_t p, std::vector<std::vector<double>>& v) const {
+    const std::size_t nc = v.size();
+    const std::size_t res = v.front().size();
     for (std::size_t c = 0; c < nc; ++c) {
       const std::uint64_t at = data.offset + 4 * (p * nc + c) * res;
       for (std::size_t i = 0; i < res; ++i) {
-        const float x = ByteReader::decode<float>(bytes.data() + at + 4 * i, t.order);
+        const float x = ByteReader::decode<float>(bytes_.data() + at + 4 * i, t_.order);
         if (!is_finite_value(x)) {
           FileLocation where;
           where.byte_offset = at + 4 * i;
           where.entry = "TIFF tag 50439";
-          throw ParseError(file, where,
-                           std::string(kReader) + ": point " + std::to_string(p) + ", channel '" + ch[c].name +
+          throw ParseError(file_, where,
+                           std::string(kReader) + ": point " + std::to_string(p) + ", channel '" + ch_[c].name +
                                "', sample " + std::to_string(i) + " is not finite");
         }
-        v[c][i] = static_cast<double>(x) * ch[c].gain;
+        v[c][i] = static_cast<double>(x) * ch_[c].gain;
       }
     }
+  }
+
+  /// The curve of point p: padding dropped, cut at the z turning point.
+  ForceCurve curve_of_point(std::size_t p, const std::vector<std::vector<double>>& v,
+                            const std::vector<std::string>& warnings) const {
+    const Roles& ro = ro_;
+    const std::size_t nc = v.size();
+    const std::size_t res = v.front().size();
     // Drop the padding: samples equal to the previous kept one in every channel.
     std::vector<std::size_t> keep;
     keep.reserve(res);
@@ -337,21 +408,20 @@ std::vector<ForceCurve> read_park(std::string_view bytes, const std::string& fil
       for (std::size_t c = 0; same && c < nc; ++c) same = v[c][i] == v[c][keep.back()];
       if (!same) keep.push_back(i);
     }
+    const auto& vz = v[static_cast<std::size_t>(ro.iz)];
     std::vector<double> z(keep.size());
-    for (std::size_t k = 0; k < keep.size(); ++k) z[k] = -v[static_cast<std::size_t>(iz)][keep[k]] * fz;
+    for (std::size_t k = 0; k < keep.size(); ++k) z[k] = -vz[keep[k]] * ro.fz;
     const std::size_t turn = static_cast<std::size_t>(std::max_element(z.begin(), z.end()) - z.begin());
+    const std::vector<double>* vh = ro.iheight >= 0 ? &v[static_cast<std::size_t>(ro.iheight)] : nullptr;
     const bool height_constant =
-        iheight >= 0 && fh != 0.0 &&
-        std::all_of(keep.begin(), keep.end(), [&](std::size_t i) {
-          return v[static_cast<std::size_t>(iheight)][i] == v[static_cast<std::size_t>(iheight)][keep.front()];
-        });
+        vh && ro.fh != 0.0 &&
+        std::all_of(keep.begin(), keep.end(), [&](std::size_t i) { return (*vh)[i] == (*vh)[keep.front()]; });
     ForceCurve c;
-    c.meta = base;
+    c.meta = base_;
     c.warnings = warnings;
     if (height_constant) {
-      c.warnings.push_back("channel 'Z Detector' is constant (" +
-                           std::to_string(v[static_cast<std::size_t>(iheight)][keep.front()]) + " " +
-                           ch[static_cast<std::size_t>(iheight)].unit + "): sensor not recorded; not used");
+      c.warnings.push_back("channel 'Z Detector' is constant (" + std::to_string((*vh)[keep.front()]) + " " +
+                           channel(ro.iheight).unit + "): sensor not recorded; not used");
     }
     GridPosition g;
     g.index = p;
@@ -363,20 +433,22 @@ std::vector<ForceCurve> read_park(std::string_view bytes, const std::string& fil
       Segment seg;
       seg.kind = s == 0 ? SegmentKind::approach : SegmentKind::retract;
       seg.label = s == 0 ? "forward" : "backward";
-      seg.deflection_unit = dunit;
+      seg.deflection_unit = ro.dunit;
       for (std::size_t k = a; k < b; ++k) {
         const std::size_t i = keep[k];
         seg.z_m.push_back(z[k]);
-        seg.deflection.push_back(v[static_cast<std::size_t>(idefl)][i] * fd);
-        if (itime >= 0 && ft != 0.0) seg.time_s.push_back(v[static_cast<std::size_t>(itime)][i] * ft);
-        if (iheight >= 0 && fh != 0.0 && !height_constant)
-          seg.height_measured_m.push_back(-v[static_cast<std::size_t>(iheight)][i] * fh);
+        seg.deflection.push_back(v[static_cast<std::size_t>(ro.idefl)][i] * ro.fd);
+        if (ro.itime >= 0 && ro.ft != 0.0) seg.time_s.push_back(v[static_cast<std::size_t>(ro.itime)][i] * ro.ft);
+        if (vh && ro.fh != 0.0 && !height_constant) seg.height_measured_m.push_back(-(*vh)[i] * ro.fh);
       }
       c.segments.push_back(std::move(seg));
     }
-    curves.push_back(std::move(c));
+    return c;
   }
-  return curves;
+};
+
+std::vector<ForceCurve> read_park(std::string_view bytes, const std::string& file) {
+  return ParkReader(bytes, file).read();
 }
 
 }  // namespace
