@@ -189,199 +189,241 @@ struct Target {
   double factor = 1.0;
 };
 
-ForceCurve parse_native(const FileData& fd) {
-  const std::string& file = fd.display;
-  if (fd.is_directory) throw ParseError(file, {}, "is a directory, not a curve file");
-  require_text(fd.view(), file, "native reader");
-  ForceCurve curve;
-  curve.meta.format = "native";
-  curve.meta.source_file = file;
-  FastLines cur(without_bom(fd.view()));
-  std::string_view line;
-  std::vector<std::string_view> cells;
-  std::vector<ColumnSpec> cols;
-  char delim = ',';
-  bool have_header = false;
-  std::size_t header_line = 0;
-  while (cur.next(line)) {
-    std::string_view t = trim(line);
-    if (t.empty()) continue;
-    if (t.front() == '#') {
-      parse_meta_line(t.substr(1), curve.meta, file, cur.line_number());
-      continue;
+/// Reads a native afm-curve file: metadata comments, the header row, then the rows
+/// (a fast in-place path, the careful path for anything unusual).
+class NativeParser {
+ public:
+  explicit NativeParser(const FileData& fd) : file_(fd.display), cur_(without_bom(fd.view())) {
+    curve_.meta.format = "native";
+    curve_.meta.source_file = file_;
+  }
+
+  ForceCurve parse() {
+    read_header();
+    find_columns();
+    make_targets();
+    read_rows();
+    check_segments(curve_, file_, seg_lines_);
+    return std::move(curve_);
+  }
+
+ private:
+  const std::string& file_;
+  FastLines cur_;
+  std::string_view line_;
+  ForceCurve curve_;
+  std::vector<std::string_view> cells_;
+  std::vector<ColumnSpec> cols_;
+  char delim_ = ',';
+  std::size_t header_line_ = 0;
+  std::size_t seg_col_ = 0;
+  DeflectionUnit dunit_ = DeflectionUnit::metre;
+  std::vector<Target> targets_;
+  std::string lateral_unit_;
+  std::size_t rest_bytes_ = 0;
+  std::string current_label_;
+  std::vector<std::size_t> seg_lines_;
+
+  /// Metadata lines, then the header row.
+  void read_header() {
+    while (cur_.next(line_)) {
+      std::string_view t = trim(line_);
+      if (t.empty()) continue;
+      if (t.front() == '#') {
+        parse_meta_line(t.substr(1), curve_.meta, file_, cur_.line_number());
+        continue;
+      }
+      delim_ = t.find('\t') != std::string_view::npos ? '\t' : ',';
+      split_cells(t, delim_, cells_);
+      header_line_ = cur_.line_number();
+      read_column_names();
+      return;
     }
-    delim = t.find('\t') != std::string_view::npos ? '\t' : ',';
-    split_cells(t, delim, cells);
-    header_line = cur.line_number();
+    throw ParseError(file_, {}, "native reader: no header row (only metadata)");
+  }
+
+  void read_column_names() {
     std::map<Column, std::string> seen;
-    for (std::size_t i = 0; i < cells.size(); ++i) {
-      auto spec = parse_column(cells[i], file, header_line, i + 1);
-      for (const auto& c : cols) {
-        if (c.name == spec.name) {
-          FileLocation where;
-          where.line = header_line;
-          where.column = i + 1;
-          throw ParseError(file, where, "duplicate column '" + spec.name + "'");
-        }
+    for (std::size_t i = 0; i < cells_.size(); ++i) {
+      auto spec = parse_column(cells_[i], file_, header_line_, i + 1);
+      FileLocation where;
+      where.line = header_line_;
+      where.column = i + 1;
+      for (const auto& c : cols_) {
+        if (c.name == spec.name) throw ParseError(file_, where, "duplicate column '" + spec.name + "'");
       }
       Column key = spec.kind == Column::force ? Column::deflection : spec.kind;
       if (auto it = seen.find(key); it != seen.end()) {
-        FileLocation where;
-        where.line = header_line;
-        where.column = i + 1;
-        throw ParseError(file, where,
+        throw ParseError(file_, where,
                          "duplicate column: '" + spec.name + "' and '" + it->second +
                              "' give the same quantity");
       }
       seen[key] = spec.name;
-      cols.push_back(std::move(spec));
-    }
-    have_header = true;
-    break;
-  }
-  if (!have_header) throw ParseError(file, {}, "native reader: no header row (only metadata)");
-  auto find_col = [&](Column k) -> int {
-    for (std::size_t i = 0; i < cols.size(); ++i)
-      if (cols[i].kind == k || (k == Column::deflection && cols[i].kind == Column::force))
-        return static_cast<int>(i);
-    return -1;
-  };
-  const int ci_seg = find_col(Column::segment), ci_z = find_col(Column::z),
-            ci_d = find_col(Column::deflection);
-  {
-    FileLocation where;
-    where.line = header_line;
-    if (ci_seg < 0) throw ParseError(file, where, "header has no 'segment' column");
-    if (ci_z < 0) throw ParseError(file, where, "header has no z_<unit> column (e.g. z_nm)");
-    if (ci_d < 0)
-      throw ParseError(file, where,
-                       "header has no deflection_<unit> or force_<unit> column");
-  }
-  const DeflectionUnit dunit = cols[static_cast<std::size_t>(ci_d)].deflection_unit;
-  const std::size_t ncols = cols.size();
-  const std::size_t seg_col = static_cast<std::size_t>(ci_seg);
-  std::vector<Target> targets(ncols);
-  std::string lateral_unit;
-  for (std::size_t i = 0; i < ncols; ++i) {
-    targets[i].factor = cols[i].factor;
-    switch (cols[i].kind) {
-      case Column::z: targets[i].vec = &Segment::z_m; break;
-      case Column::deflection:
-      case Column::force: targets[i].vec = &Segment::deflection; break;
-      case Column::time: targets[i].vec = &Segment::time_s; break;
-      case Column::height_measured: targets[i].vec = &Segment::height_measured_m; break;
-      case Column::lateral:
-        targets[i].vec = &Segment::lateral;
-        lateral_unit = cols[i].unit_text;
-        break;
-      case Column::segment: break;
+      cols_.push_back(std::move(spec));
     }
   }
 
-  // A rough row count (from the length of the first rows) sizes the first segment's
-  // vectors, so that a large file is not copied again and again as they grow.
-  const std::size_t rest_bytes = cur.rest().size();
-  std::string current_label;
-  std::vector<std::size_t> seg_lines;
-  std::size_t rows = 0;
-  auto start_segment = [&](std::string_view label, std::size_t lineno) {
+  int find_col(Column k) const {
+    for (std::size_t i = 0; i < cols_.size(); ++i)
+      if (cols_[i].kind == k || (k == Column::deflection && cols_[i].kind == Column::force))
+        return static_cast<int>(i);
+    return -1;
+  }
+
+  /// The segment, z and deflection (or force) columns are required.
+  void find_columns() {
+    const int ci_seg = find_col(Column::segment), ci_z = find_col(Column::z),
+              ci_d = find_col(Column::deflection);
+    FileLocation where;
+    where.line = header_line_;
+    if (ci_seg < 0) throw ParseError(file_, where, "header has no 'segment' column");
+    if (ci_z < 0) throw ParseError(file_, where, "header has no z_<unit> column (e.g. z_nm)");
+    if (ci_d < 0)
+      throw ParseError(file_, where,
+                       "header has no deflection_<unit> or force_<unit> column");
+    dunit_ = cols_[static_cast<std::size_t>(ci_d)].deflection_unit;
+    seg_col_ = static_cast<std::size_t>(ci_seg);
+  }
+
+  void make_targets() {
+    const std::size_t ncols = cols_.size();
+    targets_.resize(ncols);
+    for (std::size_t i = 0; i < ncols; ++i) {
+      targets_[i].factor = cols_[i].factor;
+      switch (cols_[i].kind) {
+        case Column::z: targets_[i].vec = &Segment::z_m; break;
+        case Column::deflection:
+        case Column::force: targets_[i].vec = &Segment::deflection; break;
+        case Column::time: targets_[i].vec = &Segment::time_s; break;
+        case Column::height_measured: targets_[i].vec = &Segment::height_measured_m; break;
+        case Column::lateral:
+          targets_[i].vec = &Segment::lateral;
+          lateral_unit_ = cols_[i].unit_text;
+          break;
+        case Column::segment: break;
+      }
+    }
+    // A rough row count (from the length of the rest) sizes the first segment's vectors,
+    // so that a large file is not copied again and again as they grow.
+    rest_bytes_ = cur_.rest().size();
+  }
+
+  void start_segment(std::string_view label, std::size_t lineno) {
+    const std::size_t ncols = cols_.size();
     Segment s;
     s.label = std::string(label);
     s.kind = parse_segment_kind(s.label);
-    s.deflection_unit = dunit;
+    s.deflection_unit = dunit_;
     if (s.kind == SegmentKind::unknown) {
       FileLocation where;
       where.line = lineno;
-      where.column = seg_col + 1;
-      throw ParseError(file, where,
+      where.column = seg_col_ + 1;
+      throw ParseError(file_, where,
                        "unknown segment name '" + s.label +
                            "' (expected approach|extend, dwell|pause, retract|withdraw)");
     }
-    if (!lateral_unit.empty()) s.lateral_unit = lateral_unit;
-    if (curve.segments.empty() && rest_bytes > 0) {
+    if (!lateral_unit_.empty()) s.lateral_unit = lateral_unit_;
+    if (curve_.segments.empty() && rest_bytes_ > 0) {
       // Each row is at least (label + 2 * (ncols - 1)) bytes; assume two segments.
-      const std::size_t est = rest_bytes / (label.size() + 1 + 8 * (ncols - 1)) / 2 + 16;
+      const std::size_t est = rest_bytes_ / (label.size() + 1 + 8 * (ncols - 1)) / 2 + 16;
       for (std::size_t i = 0; i < ncols; ++i)
-        if (targets[i].vec != nullptr) (s.*targets[i].vec).reserve(est);
-    } else if (!curve.segments.empty()) {
-      const std::size_t prev = curve.segments.back().size();
+        if (targets_[i].vec != nullptr) (s.*targets_[i].vec).reserve(est);
+    } else if (!curve_.segments.empty()) {
+      const std::size_t prev = curve_.segments.back().size();
       for (std::size_t i = 0; i < ncols; ++i)
-        if (targets[i].vec != nullptr) (s.*targets[i].vec).reserve(prev);
+        if (targets_[i].vec != nullptr) (s.*targets_[i].vec).reserve(prev);
     }
-    curve.segments.push_back(std::move(s));
-    current_label = std::string(label);
-    seg_lines.push_back(lineno);
-  };
-  std::vector<double> vals(ncols);
-  std::string_view label;
-  while (cur.next(line)) {
-    // Fast path: cells parsed in place; anything unusual falls to the careful path below,
-    // which also words the error.
+    curve_.segments.push_back(std::move(s));
+    current_label_ = std::string(label);
+    seg_lines_.push_back(lineno);
+  }
+
+  /// Fast path: the cells of `line` parsed in place; false on anything unusual.
+  bool scan_row(std::string_view line, std::vector<double>& vals, std::string_view& label) const {
+    const std::size_t ncols = cols_.size();
     const char* p = line.data();
     const char* end = p + line.size();
-    bool ok = true;
-    for (std::size_t i = 0; i < ncols && ok; ++i) {
+    for (std::size_t i = 0; i < ncols; ++i) {
       const bool last = i + 1 == ncols;
-      if (i == seg_col) {
-        const char* d = last ? end : static_cast<const char*>(std::memchr(p, delim, static_cast<std::size_t>(end - p)));
-        if (d == nullptr) {
-          ok = false;
-          break;
-        }
+      if (i == seg_col_) {
+        const char* d = last ? end : static_cast<const char*>(std::memchr(p, delim_, static_cast<std::size_t>(end - p)));
+        if (d == nullptr) return false;
         label = trim(std::string_view(p, static_cast<std::size_t>(d - p)));
         p = last ? end : d + 1;
         continue;
       }
       const char* q = scan_number(p, end, vals[i]);
-      if (q == nullptr) {
-        ok = false;
-      } else if (last) {
-        ok = q == end;
-      } else if (q < end && *q == delim) {
-        p = q + 1;
-      } else {
-        ok = false;
-      }
+      if (q == nullptr) return false;
+      if (last) return q == end;
+      if (q < end && *q == delim_) p = q + 1;
+      else return false;
     }
-    const std::size_t lineno = cur.line_number();
-    if (!ok || label.empty() || label.front() == '#') {
-      std::string_view t = trim(line);
-      if (t.empty() || t.front() == '#') continue;
-      split_cells(t, delim, cells);
-      if (cells.size() != ncols) {
-        throw cell_count_error(file, entry_location({}, lineno), {}, ncols, "cells", cells.size(), cur.at_end());
-      }
-      for (std::size_t i = 0; i < ncols; ++i) {
-        if (i == seg_col) continue;
-        vals[i] = number_cell(cells[i], file, lineno, i + 1, cols[i].name);
-      }
-      label = cells[seg_col];
+    return true;
+  }
+
+  /// The careful path, which also words the error; false for a blank or comment line.
+  bool careful_row(std::string_view line, std::size_t lineno, std::vector<double>& vals,
+                   std::string_view& label) {
+    const std::size_t ncols = cols_.size();
+    std::string_view t = trim(line);
+    if (t.empty() || t.front() == '#') return false;
+    split_cells(t, delim_, cells_);
+    if (cells_.size() != ncols) {
+      throw cell_count_error(file_, entry_location({}, lineno), {}, ncols, "cells", cells_.size(), cur_.at_end());
     }
-    if (curve.segments.empty() || label != current_label) start_segment(label, lineno);
-    Segment& s = curve.segments.back();
     for (std::size_t i = 0; i < ncols; ++i) {
-      if (targets[i].vec == nullptr) continue;
-      const double v = vals[i] * targets[i].factor;
+      if (i == seg_col_) continue;
+      vals[i] = number_cell(cells_[i], file_, lineno, i + 1, cols_[i].name);
+    }
+    label = cells_[seg_col_];
+    return true;
+  }
+
+  void append_row(const std::vector<double>& vals, std::size_t lineno) {
+    Segment& s = curve_.segments.back();
+    for (std::size_t i = 0; i < vals.size(); ++i) {
+      if (targets_[i].vec == nullptr) continue;
+      const double v = vals[i] * targets_[i].factor;
       if (!(std::fabs(v) <= kMaxSiMagnitude)) {
         FileLocation where;
         where.line = lineno;
         where.column = i + 1;
-        throw ParseError(file, where,
+        throw ParseError(file_, where,
                          fmt::format("column '{}': {} overflows in a unit conversion (in SI it must stay "
                                      "within +-{:.3g} to be finite in every unit down to femto)",
-                                     cols[i].name, vals[i], kMaxSiMagnitude));
+                                     cols_[i].name, vals[i], kMaxSiMagnitude));
       }
-      (s.*targets[i].vec).push_back(v);
+      (s.*targets_[i].vec).push_back(v);
     }
-    ++rows;
   }
-  if (rows == 0) {
-    FileLocation where;
-    where.line = header_line;
-    throw ParseError(file, where, "no data rows after the header");
+
+  void read_rows() {
+    std::vector<double> vals(cols_.size());
+    std::string_view label;
+    std::size_t rows = 0;
+    while (cur_.next(line_)) {
+      const bool ok = scan_row(line_, vals, label);
+      const std::size_t lineno = cur_.line_number();
+      if (!ok || label.empty() || label.front() == '#') {
+        if (!careful_row(line_, lineno, vals, label)) continue;
+      }
+      if (curve_.segments.empty() || label != current_label_) start_segment(label, lineno);
+      append_row(vals, lineno);
+      ++rows;
+    }
+    if (rows == 0) {
+      FileLocation where;
+      where.line = header_line_;
+      throw ParseError(file_, where, "no data rows after the header");
+    }
   }
-  check_segments(curve, file, seg_lines);
-  return curve;
+};
+
+ForceCurve parse_native(const FileData& fd) {
+  const std::string& file = fd.display;
+  if (fd.is_directory) throw ParseError(file, {}, "is a directory, not a curve file");
+  require_text(fd.view(), file, "native reader");
+  return NativeParser(fd).parse();
 }
 
 // Metadata are written with the shortest digits that read back to the same double.
