@@ -19,6 +19,7 @@
 #   - friction on data/friction and data/examples: setpoint, loop (also the NID file), wedge,
 #     load, macro, compare, table, generate;
 #   - contact: hamaker, tabor, asperity, tip-radius on the shipped examples;
+#   - the --help text of every command and subcommand;
 #   - dem pulloff on data/dem (the thesis set-up), simulate (native and JPK text).
 set -uo pipefail
 cd "$(dirname "$0")/.."
@@ -158,6 +159,15 @@ run ct_asperity_scan_json asperity --scan data/examples/probe_scan.txt --json
 run ct_tip_radius tip-radius data/examples/grating_profile.txt
 run ct_tip_radius_json tip-radius data/examples/grating_profile.txt --json --apex-height 5nm
 
+# --- help texts (every command and subcommand) -------------------------------------------
+run help --help
+for c in inspect convert plot report pulloff fit dem simulate hamaker tabor asperity tip-radius table \
+         reproduce friction diagnose; do
+  run "help_$c" "$c" --help
+done
+for c in setpoint loop wedge load macro compare table generate; do run "help_friction_$c" friction "$c" --help; done
+for c in pulloff convergence export-lammps; do run "help_dem_$c" dem "$c" --help; done
+
 # --- DEM and simulator ------------------------------------------------------------------
 run dem_pulloff dem pulloff --config data/dem/thesis_pc_air.toml
 run dem_pulloff_json dem pulloff --config data/dem/thesis_pc_air.toml --json
@@ -168,7 +178,7 @@ cp "$tmp/sim.txt" "$out/simulate.txt" 2>/dev/null
 run simulate_inspect inspect --json "$tmp/sim.txt"
 
 # Scratch and output folder names differ between runs: replace them in the stored text.
-find "$out" -type f -exec sed -i -e "s|$tmp|TMP|g" -e "s|$out|OUT|g" {} +
+find "$out" -type f -exec sed -i -e "s|$tmp|TMP|g" -e "s|$out|OUT|g" -e "s|$afm|AFM|g" {} +
 # Timings (wall and CPU time of the DEM and the simulator) change from run to run: mask them.
 find "$out" -type f -name '*.out' -exec sed -i -E \
   's/"(cpu_ns_per_step|cpu_s|ns_per_step|wall_s|wall_ms)": [0-9.eE+-]+/"\1": TIME/g' {} +

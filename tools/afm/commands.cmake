@@ -20,6 +20,14 @@ list(APPEND AFM_TOOL_SOURCES
   afm/table_cmd.cpp
   afm/reproduce_cmd.cpp
   afm/friction_cmd.cpp
+  afm/friction_setpoint_cmd.cpp
+  afm/friction_loop_cmd.cpp
+  afm/friction_wedge_cmd.cpp
+  afm/friction_load_cmd.cpp
+  afm/friction_macro_cmd.cpp
+  afm/friction_compare_cmd.cpp
+  afm/friction_table_cmd.cpp
+  afm/friction_generate_cmd.cpp
   afm/diagnose_cmd.cpp
   afm/examples.cpp
   afm/progress.cpp

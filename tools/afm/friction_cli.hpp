@@ -1,5 +1,6 @@
-// Internal to the CLI: the friction flags that `afm friction setpoint|load` and `afm plot
-// friction` share, added to a subcommand and turned into library options in one place.
+// Internal to the CLI: what the `afm friction` subcommands (friction_<name>_cmd.cpp) share:
+// the flags that `afm friction setpoint|load` and `afm plot friction` use, added to a
+// subcommand and turned into library options in one place, and the subcommands' entry points.
 #pragma once
 
 #include <cmath>
@@ -10,6 +11,7 @@
 #include <vector>
 
 #include <CLI/CLI.hpp>
+#include <nlohmann/json.hpp>
 
 #include "afm/error.hpp"
 #include "afm/friction.hpp"
@@ -122,5 +124,26 @@ inline void add_load_flags(CLI::App* sub, LoadFlags& o) {
   sub->add_option("--pulloff", o.pulloff, "Measured pull-off force to compare with the fitted offset, e.g. 10nN");
   sub->add_option("--pulloff-u95", o.pulloff_u95, "Its 95 % uncertainty");
 }
+
+/// Lateral calibration factors, N/V.
+inline constexpr units::Dimension kForcePerVolt{{-1, 0, 1, 1, 0, 0}};
+
+/// A loop analysis as JSON (afm friction loop; the facets of afm friction wedge).
+nlohmann::json loop_json(const friction::LoopResult& r);
+
+/// The friction records of a result-like file: `afm friction setpoint --json` output, a
+/// set-point series (analysed) or a Table A.2-style CSV (friction_table_cmd.cpp).
+std::vector<friction::FrictionRecord> read_records(const std::string& file);
+
+// The subcommands of `afm friction`, one file each (friction_<name>_cmd.cpp), added by
+// setup_friction (friction_cmd.cpp).
+void add_setpoint_cmd(CLI::App* fr_app);
+void add_loop_cmd(CLI::App* fr_app);
+void add_wedge_cmd(CLI::App* fr_app);
+void add_load_cmd(CLI::App* fr_app);
+void add_macro_cmd(CLI::App* fr_app);
+void add_compare_cmd(CLI::App* fr_app);
+void add_table_cmd(CLI::App* fr_app);
+void add_generate_cmd(CLI::App* fr_app);
 
 }  // namespace afm::cli::friction_cli
