@@ -14,7 +14,7 @@
 
 #include "afm/error.hpp"
 #include "afm/units.hpp"
-#include "io/text.hpp"
+#include "core/text.hpp"
 
 namespace afm::asperity {
 
@@ -42,11 +42,11 @@ char guess_delimiter(std::string_view line) {
 // "key: value" or "key = value" in a '#' header line; false when the line is not one.
 bool header_pair(std::string_view line, std::string& key, std::string& value) {
   line.remove_prefix(1);
-  line = io::detail::trim(line);
+  line = text::trim(line);
   std::size_t sep = line.find_first_of(":=");
   if (sep == std::string_view::npos) return false;
-  key = std::string(io::detail::trim(line.substr(0, sep)));
-  value = std::string(io::detail::trim(line.substr(sep + 1)));
+  key = std::string(text::trim(line.substr(0, sep)));
+  value = std::string(text::trim(line.substr(sep + 1)));
   std::transform(key.begin(), key.end(), key.begin(), [](unsigned char c) { return std::tolower(c); });
   return true;
 }
@@ -149,8 +149,8 @@ ParabolaFit fit_parabola(std::span<const double> x, std::span<const double> y) {
 
 std::vector<Profile> read_profiles(const std::string& path, const std::string& default_unit) {
   const std::string text = slurp(path, "profiles");
-  io::detail::require_text(text, path, "profiles");
-  io::detail::LineCursor cur(text);
+  text::require_text(text, path, "profiles");
+  text::LineCursor cur(text);
   std::string_view line;
   std::vector<Profile> out;
   Profile p;
@@ -161,30 +161,30 @@ std::vector<Profile> read_profiles(const std::string& path, const std::string& d
     p = Profile{};
   };
   while (cur.next(line)) {
-    line = io::detail::trim(line);
+    line = text::trim(line);
     if (line.empty()) {
       flush();
       continue;
     }
     if (line.front() == '#') {
       std::string key, value;
-      std::string_view rest = io::detail::trim(line.substr(1));
-      if (io::detail::starts_with(rest, "profile")) {
+      std::string_view rest = text::trim(line.substr(1));
+      if (rest.starts_with("profile")) {
         flush();
-        p.name = std::string(io::detail::trim(rest.substr(7)));
+        p.name = std::string(text::trim(rest.substr(7)));
       } else if (header_pair(line, key, value) && key == "unit") {
         factor = length_unit_factor(value, path, cur.line_number());
       }
       continue;
     }
-    io::detail::split_cells(line, guess_delimiter(line), cells);
+    text::split_cells(line, guess_delimiter(line), cells);
     if (cells.size() < 2) {
       FileLocation w;
       w.line = cur.line_number();
       throw ParseError(path, w, fmt::format("expected two columns (x y), found {}", cells.size()));
     }
-    p.x_m.push_back(io::detail::number_cell(cells[0], path, cur.line_number(), 1, "x") * factor);
-    p.y_m.push_back(io::detail::number_cell(cells[1], path, cur.line_number(), 2, "y") * factor);
+    p.x_m.push_back(text::number_cell(cells[0], path, cur.line_number(), 1, "x") * factor);
+    p.y_m.push_back(text::number_cell(cells[1], path, cur.line_number(), 2, "y") * factor);
   }
   flush();
   if (out.empty()) throw ParseError(path, {}, "profiles: no data lines found");
@@ -246,8 +246,8 @@ TipRadiusResult tip_radius(const std::vector<Profile>& profiles, const TipRadius
 
 HeightMap read_height_matrix(const std::string& path, const HeightMapReadOptions& o) {
   const std::string text = slurp(path, "height matrix");
-  io::detail::require_text(text, path, "height matrix");
-  io::detail::LineCursor cur(text);
+  text::require_text(text, path, "height matrix");
+  text::LineCursor cur(text);
   std::string_view line;
   std::optional<double> px, py;
   std::string height_unit = "nm";
@@ -256,7 +256,7 @@ HeightMap read_height_matrix(const std::string& path, const HeightMapReadOptions
   std::vector<std::string_view> cells;
   std::vector<double> raw;
   while (cur.next(line)) {
-    line = io::detail::trim(line);
+    line = text::trim(line);
     if (line.empty()) continue;
     if (line.front() == '#') {
       std::string key, value;
@@ -279,7 +279,7 @@ HeightMap read_height_matrix(const std::string& path, const HeightMapReadOptions
       }
       continue;
     }
-    io::detail::split_cells(line, guess_delimiter(line), cells);
+    text::split_cells(line, guess_delimiter(line), cells);
     if (map.nx == 0) map.nx = cells.size();
     if (cells.size() != map.nx) {
       FileLocation w;
@@ -288,7 +288,7 @@ HeightMap read_height_matrix(const std::string& path, const HeightMapReadOptions
                                             map.ny + 1, cells.size(), map.nx));
     }
     for (std::size_t c = 0; c < cells.size(); ++c)
-      raw.push_back(io::detail::number_cell(cells[c], path, cur.line_number(), c + 1, "height"));
+      raw.push_back(text::number_cell(cells[c], path, cur.line_number(), c + 1, "height"));
     ++map.ny;
   }
   if (!o.height_unit.empty()) {

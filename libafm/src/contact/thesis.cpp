@@ -10,7 +10,7 @@
 
 #include "afm/error.hpp"
 #include "afm/forces.hpp"
-#include "io/text.hpp"
+#include "core/text.hpp"
 
 namespace afm::thesis {
 
@@ -34,14 +34,14 @@ CsvTable read_csv(const fs::path& path) {
   std::ifstream f(path, std::ios::binary);
   if (!f) throw ParseError(t.file, {}, "cannot open the file");
   const std::string text((std::istreambuf_iterator<char>(f)), std::istreambuf_iterator<char>());
-  io::detail::require_text(text, t.file, "thesis table");
-  io::detail::LineCursor cur(text);
+  text::require_text(text, t.file, "thesis table");
+  text::LineCursor cur(text);
   std::string_view line;
   std::vector<std::string_view> cells;
   while (cur.next(line)) {
-    line = io::detail::trim(line);
+    line = text::trim(line);
     if (line.empty() || line.front() == '#') continue;
-    io::detail::split_cells(line, ',', cells);
+    text::split_cells(line, ',', cells);
     std::vector<std::string> row(cells.begin(), cells.end());
     if (t.header.empty()) {
       t.header = std::move(row);
@@ -63,11 +63,11 @@ CsvTable read_csv(const fs::path& path) {
 namespace {
 
 double number(const CsvTable& t, std::size_t r, std::size_t c) {
-  return io::detail::number_cell(t.rows[r][c], t.file, t.lines[r], c + 1, t.header[c]);
+  return text::number_cell(t.rows[r][c], t.file, t.lines[r], c + 1, t.header[c]);
 }
 
 std::optional<double> optional_number(const CsvTable& t, std::size_t r, std::size_t c) {
-  if (io::detail::trim(t.rows[r][c]).empty()) return std::nullopt;
+  if (text::trim(t.rows[r][c]).empty()) return std::nullopt;
   return number(t, r, c);
 }
 
@@ -192,7 +192,7 @@ struct Comparer {
     c.computed = computed;
     c.published_text = published_text;
     c.decimals = decimals_of(published_text);
-    c.published = io::detail::number_cell(published_text, file, line, 0, column);
+    c.published = text::number_cell(published_text, file, line, 0, column);
     c.note = std::move(note);
     c.verdict = rounds_to(computed, c.published, c.decimals) ? Verdict::equal : Verdict::mismatch;
     if (c.verdict == Verdict::mismatch && in && in->curves == 0) match_named(c, *in, kind);
@@ -393,7 +393,7 @@ Report reproduce_from_inputs(const ThesisData& data, const std::vector<Measureme
                   t.file, t.lines[r]);
       }
       std::optional<double> reference;
-      if (!cells[cr].empty()) reference = io::detail::number_cell(cells[cr], t.file, t.lines[r], cr + 1, "reference");
+      if (!cells[cr].empty()) reference = text::number_cell(cells[cr], t.file, t.lines[r], cr + 1, "reference");
       if (pv.mc) {
         MonteCarloRow mr;
         mr.table = table;

@@ -6,6 +6,7 @@
 #include <fast_float/fast_float.h>
 
 #include "afm/error.hpp"
+#include "core/text.hpp"
 
 namespace afm::units {
 
@@ -99,12 +100,7 @@ Unit parse_factor(std::string_view tok, std::string_view whole) {
   return r;
 }
 
-std::string_view trim(std::string_view s) {
-  while (!s.empty() && (s.front() == ' ' || s.front() == '\t')) s.remove_prefix(1);
-  while (!s.empty() && (s.back() == ' ' || s.back() == '\t' || s.back() == '\r'))
-    s.remove_suffix(1);
-  return s;
-}
+using text::trim;
 
 }  // namespace
 

@@ -15,6 +15,7 @@
 #include "afm/friction.hpp"
 #include "afm/units.hpp"
 #include "core/solver_options.hpp"
+#include "core/text.hpp"
 #include "friction/contact_area.hpp"
 #include "friction/stats.hpp"
 #include "friction/table_io.hpp"
@@ -60,7 +61,7 @@ std::vector<LoadPoint> parse_load_series(std::string_view text, const std::strin
 }
 
 std::vector<LoadPoint> read_load_series(const std::filesystem::path& path) {
-  return parse_load_series(detail::load_text(path.string(), "friction load series"), path.string());
+  return parse_load_series(text::load_text(path.string(), "friction load series"), path.string());
 }
 
 void LoadFitOptions::validate() const {

@@ -17,21 +17,20 @@
 #include "afm/units.hpp"
 #include "friction/stats.hpp"
 #include "friction/table_io.hpp"
-#include "io/text.hpp"
+#include "core/text.hpp"
 
 namespace afm::friction {
 
 namespace {
-using io::detail::LineCursor;
-using io::detail::number_cell;
-using io::detail::parse_double;
-using io::detail::split_cells;
-using io::detail::starts_with;
-using io::detail::trim;
+using text::LineCursor;
+using text::number_cell;
+using text::parse_double;
+using text::split_cells;
+using text::trim;
 }  // namespace
 
 LineScan parse_line_scan(std::string_view text, const std::string& file) {
-  io::detail::require_text(text, file, "friction line-scan reader");
+  text::require_text(text, file, "friction line-scan reader");
   if (text.find_first_not_of(" \t\r\n") == std::string_view::npos) {
     throw ParseError(file, {}, "friction line-scan reader: empty file (expected [position,] trace, retrace columns)");
   }
@@ -84,10 +83,10 @@ LineScan parse_line_scan(std::string_view text, const std::string& file) {
           };
           const units::Dimension len[] = {units::dim::length};
           const units::Dimension sig[] = {units::dim::voltage, units::dim::force};
-          if (starts_with(name, "position_") && width == 3 && c == 0) {
+          if (name.starts_with("position_") && width == 3 && c == 0) {
             fp = unit_of("position_", len, 1).factor;
-          } else if (starts_with(name, "trace_") || starts_with(name, "retrace_")) {
-            const bool tr = starts_with(name, "trace_");
+          } else if (name.starts_with("trace_") || name.starts_with("retrace_")) {
+            const bool tr = name.starts_with("trace_");
             const auto u = unit_of(tr ? "trace_" : "retrace_", sig, 2);
             const std::string ut = u.dimension == units::dim::voltage ? "V" : "N";
             if (!sig_unit.empty() && sig_unit != ut) {
@@ -110,7 +109,7 @@ LineScan parse_line_scan(std::string_view text, const std::string& file) {
     }
     split_cells(t, delim, cells);
     if (cells.size() != width) {
-      throw io::detail::cell_count_error(file, where, "friction line-scan reader", width, "cells", cells.size(),
+      throw text::cell_count_error(file, where, "friction line-scan reader", width, "cells", cells.size(),
                                          cur.at_end());
     }
     const std::size_t ln = cur.line_number();
@@ -128,7 +127,7 @@ LineScan parse_line_scan(std::string_view text, const std::string& file) {
 }
 
 LineScan read_line_scan(const std::filesystem::path& path) {
-  return parse_line_scan(detail::load_text(path.string(), "friction line-scan reader"), path.string());
+  return parse_line_scan(text::load_text(path.string(), "friction line-scan reader"), path.string());
 }
 
 void LoopOptions::validate() const {

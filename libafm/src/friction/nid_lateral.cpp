@@ -19,14 +19,14 @@
 #include "afm/error.hpp"
 #include "afm/friction.hpp"
 #include "friction/table_io.hpp"
-#include "io/text.hpp"
+#include "core/text.hpp"
 
 namespace afm::friction {
 
 namespace {
 
-using io::detail::LineCursor;
-using io::detail::trim;
+using text::LineCursor;
+using text::trim;
 
 using Section = std::map<std::string, std::string>;
 
@@ -40,7 +40,7 @@ struct Frame {
 LineScan read_nid_lateral_line(const std::filesystem::path& path, std::size_t line,
                                const std::string& channel) {
   const std::string file = path.string();
-  const std::string bytes = detail::load_text(file, "NID reader");
+  const std::string bytes = text::load_text(file, "NID reader");
   const auto marker = bytes.find("\r\n#!");
   const auto marker2 = marker == std::string::npos ? bytes.find("\n#!") : marker;
   if (marker2 == std::string::npos) {
@@ -77,7 +77,7 @@ LineScan read_nid_lateral_line(const std::filesystem::path& path, std::size_t li
     w.entry = "[" + sec + "] " + key;
     if (it == s.end()) throw ParseError(file, w, "NID reader: missing key");
     double v = 0.0;
-    if (!io::detail::parse_double(it->second, v)) throw ParseError(file, w, "NID reader: not a number: '" + it->second + "'");
+    if (!text::parse_double(it->second, v)) throw ParseError(file, w, "NID reader: not a number: '" + it->second + "'");
     return v;
   };
   std::uint64_t offset = data_start;

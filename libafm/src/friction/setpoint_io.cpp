@@ -17,17 +17,16 @@
 #include "afm/utf8.hpp"
 #include "friction/geometry_kernel.hpp"
 #include "friction/table_io.hpp"
-#include "io/text.hpp"
+#include "core/text.hpp"
 
 namespace afm::friction {
 
 namespace {
 
-using io::detail::LineCursor;
-using io::detail::number_cell;
-using io::detail::split_cells;
-using io::detail::starts_with;
-using io::detail::trim;
+using text::LineCursor;
+using text::number_cell;
+using text::split_cells;
+using text::trim;
 
 constexpr std::string_view kMagic = "afm-friction-setpoint";
 constexpr double kPiD = 3.14159265358979323846;
@@ -213,7 +212,7 @@ ColumnMapping parse_column_mapping(std::string_view columns) {
     if (item.empty()) continue;
     MapEntry e = parse_map_entry(item);
     double idx = 0;
-    if (io::detail::parse_double(e.name, idx)) {
+    if (text::parse_double(e.name, idx)) {
       if (idx < 1 || idx != std::floor(idx) || idx > 1000) {
         throw InvalidArgument("--columns: column number '" + e.name + "' must be 1..1000");
       }
@@ -429,7 +428,7 @@ class SetpointParser {
                                      {"dH_sum_", Q::dH_sum},     {"dH1_", Q::dH1},
                                      {"dH2_", Q::dH2}};
     for (const auto& p : prefixes) {
-      if (!starts_with(name, p.prefix) || name.size() == p.prefix.size()) continue;
+      if (!name.starts_with(p.prefix) || name.size() == p.prefix.size()) continue;
       for (const auto& c : cols_) {
         if (c.q == p.q) throw ParseError(file_, where, "duplicate column '" + name + "'");
       }
@@ -551,13 +550,13 @@ class SetpointParser {
 
 SetpointSeries parse_setpoint_series(std::string_view text, const std::string& file,
                                      const SetpointReadOptions& o) {
-  io::detail::require_text(text, file, "friction set-point reader");
+  text::require_text(text, file, "friction set-point reader");
   return SetpointParser(file, o).parse(text);
 }
 
 SetpointSeries read_setpoint_series(const std::filesystem::path& path,
                                     const SetpointReadOptions& options) {
-  const std::string text = detail::load_text(path.string(), "friction set-point reader");
+  const std::string text = text::load_text(path.string(), "friction set-point reader");
   return parse_setpoint_series(text, path.string(), options);
 }
 

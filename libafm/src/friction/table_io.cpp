@@ -1,15 +1,14 @@
 #include "friction/table_io.hpp"
 
 #include "afm/error.hpp"
-#include "io/format.hpp"
-#include "io/text.hpp"
+#include "core/text.hpp"
 
 namespace afm::friction::detail {
 
-using io::detail::LineCursor;
-using io::detail::number_cell;
-using io::detail::split_cells;
-using io::detail::trim;
+using text::LineCursor;
+using text::number_cell;
+using text::split_cells;
+using text::trim;
 
 char detect_delimiter(std::string_view line) {
   if (line.find(',') != std::string_view::npos) return ',';
@@ -19,7 +18,7 @@ char detect_delimiter(std::string_view line) {
 
 UnitTable parse_unit_table(std::string_view text, const std::string& file,
                            const std::vector<ColumnWant>& want, std::string_view reader) {
-  io::detail::require_text(text, file, reader);
+  text::require_text(text, file, reader);
   LineCursor cur(text);
   std::string_view line;
   std::vector<std::string_view> cells;
@@ -110,7 +109,7 @@ std::vector<std::pair<std::string, std::string>> split_meta_pairs(std::string_vi
     if (colon == std::string_view::npos) return out;
     const std::string key(trim(body.substr(0, colon)));
     std::string_view rest = trim(body.substr(colon + 1));
-    const std::size_t cut = io::detail::next_meta_pair_start(rest);
+    const std::size_t cut = text::next_meta_pair_start(rest);
     out.emplace_back(key, std::string(trim(rest.substr(0, cut))));
     if (cut == std::string_view::npos) return out;
     body = trim(rest.substr(cut));
@@ -118,12 +117,5 @@ std::vector<std::pair<std::string, std::string>> split_meta_pairs(std::string_vi
   return out;
 }
 
-std::string load_text(const std::string& path, std::string_view reader) {
-  auto fd = io::detail::load_file(path);
-  if (fd->is_directory) {
-    throw ParseError(path, {}, std::string(reader) + ": expected a file, found a folder");
-  }
-  return std::move(fd->bytes);
-}
 
 }  // namespace afm::friction::detail

@@ -37,7 +37,4 @@ UnitTable parse_unit_table(std::string_view text, const std::string& file,
 /// starts after three or more blanks followed by "word:".
 std::vector<std::pair<std::string, std::string>> split_meta_pairs(std::string_view body);
 
-/// Loads a file's text (gzip allowed) through the io layer; ParseError on failure.
-std::string load_text(const std::string& path, std::string_view reader);
-
 }  // namespace afm::friction::detail

@@ -14,15 +14,15 @@
 #include "afm/units.hpp"
 #include "friction/stats.hpp"
 #include "friction/table_io.hpp"
-#include "io/text.hpp"
+#include "core/text.hpp"
 
 namespace afm::friction {
 
 namespace {
-using io::detail::LineCursor;
-using io::detail::number_cell;
-using io::detail::split_cells;
-using io::detail::trim;
+using text::LineCursor;
+using text::number_cell;
+using text::split_cells;
+using text::trim;
 }  // namespace
 
 // ---------------------------------------------------------------------------------------
@@ -39,7 +39,7 @@ std::vector<ShearPoint> parse_direct_shear(std::string_view text, const std::str
 }
 
 std::vector<ShearPoint> read_direct_shear(const std::filesystem::path& path) {
-  return parse_direct_shear(detail::load_text(path.string(), "direct-shear reader"), path.string());
+  return parse_direct_shear(text::load_text(path.string(), "direct-shear reader"), path.string());
 }
 
 MacroResult analyze_direct_shear(const std::vector<ShearPoint>& data) {
@@ -88,8 +88,8 @@ struct Wide {
 
 Wide read_wide(const std::filesystem::path& path, std::string_view reader) {
   const std::string file = path.string();
-  const std::string text = detail::load_text(file, reader);
-  io::detail::require_text(text, file, reader);
+  const std::string text = text::load_text(file, reader);
+  text::require_text(text, file, reader);
   Wide w;
   LineCursor cur(text);
   std::string_view line;
@@ -152,7 +152,7 @@ std::vector<FrictionRecord> read_friction_table_csv(const std::filesystem::path&
 
 std::vector<FrictionRecord> read_friction_results_json(const std::filesystem::path& path) {
   const std::string file = path.string();
-  const std::string text = detail::load_text(file, "friction results reader");
+  const std::string text = text::load_text(file, "friction results reader");
   nlohmann::json j;
   try {
     j = nlohmann::json::parse(text);

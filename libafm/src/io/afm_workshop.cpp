@@ -21,6 +21,7 @@
 #include "afm/error.hpp"
 #include "afm/io.hpp"
 #include "afm/units.hpp"
+#include "core/text.hpp"
 #include "io/format.hpp"
 #include "io/text.hpp"
 #include "io/zip.hpp"
@@ -32,11 +33,7 @@ namespace {
 constexpr std::string_view kTitle = "Force-Distance Curve";
 constexpr const char* kReader = "AFM Workshop reader";
 
-std::string lower(std::string_view s) {
-  std::string out(s);
-  for (char& c : out) c = static_cast<char>(std::tolower(static_cast<unsigned char>(c)));
-  return out;
-}
+using text::lower;
 
 const char* const kMonths[] = {"january", "february", "march",     "april",   "may",      "june",
                                "july",    "august",   "september", "october", "november", "december"};
@@ -247,10 +244,10 @@ TableColumn parse_column(std::string_view cell, const std::string& file, const s
   c.name = std::string(cell);
   const std::string l = lower(cell);
   std::string_view rest;
-  if (starts_with(l, "extend ")) {
+  if (l.starts_with("extend ")) {
     c.extend = true;
     rest = cell.substr(7);
-  } else if (starts_with(l, "retract ")) {
+  } else if (l.starts_with("retract ")) {
     c.extend = false;
     rest = cell.substr(8);
   } else {
@@ -320,7 +317,7 @@ Parsed parse_csv_impl(std::string_view text, const std::string& file, const std:
     const std::string_view t = trim(line);
     if (t.empty()) continue;
     const std::string lt = lower(t.substr(0, 8));
-    if (!starts_with(lt, "extend ") && !starts_with(lt, "retract ")) {
+    if (!lt.starts_with("extend ") && !lt.starts_with("retract ")) {
       // A "key:<TAB>value" line (a bare "key: value" is accepted too).
       auto sep = t.find(":\t");
       std::size_t vstart = sep + 2;
@@ -528,7 +525,7 @@ class MapReader : public CurveReader {
 
 bool looks_like_workshop_csv(std::string_view v) {
   v = without_bom(v);
-  if (!starts_with(v, kTitle)) return false;
+  if (!v.starts_with(kTitle)) return false;
   const auto head = v.substr(0, std::min<std::size_t>(v.size(), 8192));
   return head.find("Z-Sense") != std::string_view::npos || head.find(":\t") != std::string_view::npos;
 }

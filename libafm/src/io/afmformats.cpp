@@ -259,12 +259,12 @@ ForceCurve parse_tab(const FileData& fd) {
       break;
     }
     const std::string_view body = trim(t.substr(1));
-    if (starts_with(body, "BEGIN METADATA")) {
+    if (body.starts_with("BEGIN METADATA")) {
       in_json = true;
       json_line = cur.line_number();
       continue;
     }
-    if (starts_with(body, "END METADATA")) {
+    if (body.starts_with("END METADATA")) {
       in_json = false;
       json_done = true;
       continue;
@@ -274,7 +274,7 @@ ForceCurve parse_tab(const FileData& fd) {
       json_text_block.push_back('\n');
       continue;
     }
-    if (!json_done && starts_with(body, "afmformats")) exporter = std::string(body);
+    if (!json_done && body.starts_with("afmformats")) exporter = std::string(body);
     if (!body.empty()) {
       header = body;
       header_line = cur.line_number();
@@ -320,7 +320,7 @@ ForceCurve parse_tab(const FileData& fd) {
     const KnownColumn* prefix = nullptr;
     for (const auto& k : kColumns) {
       double v = 0.0;
-      if (starts_with(cell, k.name) && cell.size() > k.name.size() &&
+      if (cell.starts_with(k.name) && cell.size() > k.name.size() &&
           parse_double(cell.substr(k.name.size()), v)) {
         prefix = &k;
         break;
@@ -701,10 +701,10 @@ class H5Reader : public CurveReader {
 int probe_afmformats_tab(const FileData& fd) {
   if (fd.is_directory) return 0;
   const std::string_view head = fd.view().substr(0, std::min<std::size_t>(fd.bytes.size(), 16384));
-  if (!starts_with(head, "#")) return 0;
+  if (!head.starts_with("#")) return 0;
   const bool begin = head.find("# BEGIN METADATA") != std::string_view::npos;
   const bool end = head.find("# END METADATA") != std::string_view::npos;
-  const bool named = starts_with(head, "# afmformats");
+  const bool named = head.starts_with("# afmformats");
   if (begin && end && (named || head.find("\n# force\t") != std::string_view::npos)) return 90;
   return 0;
 }

@@ -123,9 +123,9 @@ void apply_pair(ForceCurve& c, std::string_view raw_key, std::string_view raw_va
   };
   if (nk == "k (n/m)") {
     m.spring_constant_N_per_m = positive(quantity(key, value, units::dim::stiffness, h));
-  } else if (starts_with(nk, "tip radius (")) {
+  } else if (nk.starts_with("tip radius (")) {
     m.tip_radius_m = positive(quantity(key, value, units::dim::length, h));
-  } else if (starts_with(nk, "piezo speed (")) {
+  } else if (nk.starts_with("piezo speed (")) {
     m.velocity_m_per_s = positive(quantity(key, value, units::dim::velocity, h));
   } else if (nk == "device") {
     m.instrument = "Optics11 " + latin1_to_utf8(value);
@@ -146,8 +146,8 @@ void parse_header_line(ForceCurve& c, std::string_view t, bool& in_fit, const He
   while (!cells.empty() && cells.back().empty()) cells.pop_back();
   if (cells.empty()) return;
   const std::string first = normal_key(cells[0]);
-  if (starts_with(first, "model")) in_fit = true;   // the instrument's own fit starts here
-  if (starts_with(first, "comment")) in_fit = false;
+  if (first.starts_with("model")) in_fit = true;   // the instrument's own fit starts here
+  if (first.starts_with("comment")) in_fit = false;
   if (cells.size() >= 2 && cells.size() % 2 == 0) {  // key<TAB>value[<TAB>key<TAB>value...]
     for (std::size_t i = 0; i + 1 < cells.size(); i += 2) apply_pair(c, cells[i], cells[i + 1], in_fit, h);
     return;
@@ -178,7 +178,7 @@ void parse_header_line(ForceCurve& c, std::string_view t, bool& in_fit, const He
 }
 
 bool is_table_header(std::string_view t) {
-  return starts_with(t, "Time (s)\t") && t.find("Load") != std::string_view::npos;
+  return t.starts_with("Time (s)\t") && t.find("Load") != std::string_view::npos;
 }
 
 ForceCurve parse_chiaro(std::string_view text, const std::string& file, const std::string& entry) {
@@ -197,7 +197,7 @@ ForceCurve parse_chiaro(std::string_view text, const std::string& file, const st
       header_line = cur.line_number();
       break;
     }
-    if (starts_with(t, kDevice)) device = true;
+    if (t.starts_with(kDevice)) device = true;
     parse_header_line(c, t, in_fit, HeaderContext{file, entry, cur.line_number()});
   }
   if (!device) {
@@ -219,7 +219,7 @@ ForceCurve parse_chiaro(std::string_view text, const std::string& file, const st
   auto find = [&](std::string_view prefix, Col& col, const units::Dimension& dim) {
     for (std::size_t i = 0; i < ncols; ++i) {
       const std::string nk = normal_key(cells[i]);
-      if (!starts_with(nk, prefix)) continue;
+      if (!nk.starts_with(prefix)) continue;
       units::Unit u;
       const std::string unit = unit_of(cells[i]);
       try {

@@ -12,6 +12,7 @@
 
 #include "afm/error.hpp"
 #include "afm/io.hpp"
+#include "core/text.hpp"
 
 namespace afm::io::detail {
 
@@ -48,9 +49,7 @@ std::shared_ptr<FileData> load_file(const std::filesystem::path& path,
 /// A bigger value would overflow to infinity in a unit conversion (1e300 m in nm).
 inline constexpr double kMaxSiMagnitude = 1.7976931348623157e308 * 1e-15;
 
-/// The ParseError for a decompression that would produce more than `limit` bytes.
-[[noreturn]] void throw_unpacked_limit(const std::string& file, FileLocation where, const std::string& what,
-                                       std::uint64_t limit);
+using text::throw_unpacked_limit;  // core/text.hpp
 
 /// A reader over curves already parsed.
 class VectorReader : public CurveReader {

@@ -414,7 +414,7 @@ class Parser {
         if (k == "xPosition") m.grid->x_m = v;
         else if (k == "yPosition") m.grid->y_m = v;
         else if (v >= 0 && v < 1e9) m.grid->index = static_cast<std::size_t>(v);
-      } else if (starts_with(k, kLibafmPrefix) && apply_libafm_key(m, kv)) {
+      } else if (k.starts_with(kLibafmPrefix) && apply_libafm_key(m, kv)) {
         continue;
       } else {
         m.extra.emplace(k, kv.value);
@@ -644,8 +644,8 @@ class Parser {
 int probe_jpk_text(const FileData& fd) {
   if (fd.is_directory) return 0;
   std::string_view v = fd.view();
-  if (starts_with(v, "\xEF\xBB\xBF")) v.remove_prefix(3);
-  if (starts_with(v, "# TEXT EXPORT")) return 100;
+  if (v.starts_with("\xEF\xBB\xBF")) v.remove_prefix(3);
+  if (v.starts_with("# TEXT EXPORT")) return 100;
   const std::string_view head = v.substr(0, 1 << 16);
   if (head.find("\n# segmentIndex:") != std::string_view::npos &&
       head.find("\n# columns:") != std::string_view::npos &&
@@ -653,7 +653,7 @@ int probe_jpk_text(const FileData& fd) {
     return 60;
   // The old SPM export (about 2011): `# direction: trace|retrace` blocks with `# columns:`
   // and `# units:` but no `# TEXT EXPORT` line and no `# segmentIndex:`.
-  const bool direction = starts_with(head, "# direction:") || head.find("\n# direction:") != std::string_view::npos;
+  const bool direction = head.starts_with("# direction:") || head.find("\n# direction:") != std::string_view::npos;
   if (direction && head.find("\n# columns:") != std::string_view::npos &&
       head.find("\n# units:") != std::string_view::npos)
     return 60;

@@ -47,11 +47,7 @@ constexpr std::string_view kForceMagic = "\\*Force file list";
 constexpr std::string_view kImageMagic = "\\*File list";
 constexpr std::string_view kHeaderEnd = "\\*File list end";
 
-std::string lower(std::string_view s) {
-  std::string o(s);
-  for (char& c : o) c = static_cast<char>(std::tolower(static_cast<unsigned char>(c)));
-  return o;
-}
+using text::lower;
 
 /// "@4:Z scale" -> "z scale"; "Ramp size" -> "ramp size".
 std::string normalise_key(std::string_view key) {
@@ -130,7 +126,7 @@ Scaled parse_scaled(std::string_view v) {
     const auto e = v.find(']');
     if (e != std::string_view::npos) {
       std::string_view ref = trim(v.substr(1, e - 1));
-      if (starts_with(ref, "Sens. ")) ref.remove_prefix(6);
+      if (ref.starts_with("Sens. ")) ref.remove_prefix(6);
       out.sens = std::string(trim(ref));
       v = trim(v.substr(e + 1));
     }
@@ -154,12 +150,12 @@ Scaled parse_scaled(std::string_view v) {
 /// Factor from a "nm/V"-style sensitivity unit to m/V (nm when no unit is given).
 double length_factor(std::string_view unit) {
   unit = trim(unit);
-  if (starts_with(unit, "nm") || unit.empty()) return 1e-9;
-  if (starts_with(unit, "um") || starts_with(unit, "~m") || starts_with(unit, "\xB5m") ||
-      starts_with(unit, "\xC2\xB5m"))
+  if (unit.starts_with("nm") || unit.empty()) return 1e-9;
+  if (unit.starts_with("um") || unit.starts_with("~m") || unit.starts_with("\xB5m") ||
+      unit.starts_with("\xC2\xB5m"))
     return 1e-6;
-  if (starts_with(unit, "pm")) return 1e-12;
-  if (starts_with(unit, "m")) return 1.0;
+  if (unit.starts_with("pm")) return 1e-12;
+  if (unit.starts_with("m")) return 1.0;
   return 1e-9;
 }
 
@@ -479,7 +475,7 @@ void read_scale(const Section& sec, const Header& h, const std::string& file, co
             "expected '(<scale> V/LSB)', found '" + zs->value + "'");
   }
   double unit = 1.0;
-  if (starts_with(s.per_lsb_unit, "mV")) unit = 1e-3;
+  if (s.per_lsb_unit.starts_with("mV")) unit = 1e-3;
   ch.volts_per_lsb = *s.per_lsb * unit;
   ch.sens = s.sens;
   ch.sens_value_m_per_V = sensitivity_m_per_V(h, s.sens);
@@ -869,15 +865,15 @@ class NanoscopeReader : public CurveReader {
 int probe_nanoscope(const FileData& fd) {
   if (fd.is_directory) return 0;
   const auto v = fd.view();
-  if (starts_with(v, kForceMagic)) return 100;
-  if (starts_with(v, kImageMagic)) return 40;  // an image file: the opener says so
+  if (v.starts_with(kForceMagic)) return 100;
+  if (v.starts_with(kImageMagic)) return 40;  // an image file: the opener says so
   return 0;
 }
 
 std::unique_ptr<CurveReader> open_nanoscope(std::shared_ptr<const FileData> fd, const ReadOptions& opts) {
   const auto v = fd->view();
-  if (!starts_with(v, kForceMagic)) {
-    if (starts_with(v, kImageMagic)) {
+  if (!v.starts_with(kForceMagic)) {
+    if (v.starts_with(kImageMagic)) {
       throw UnsupportedFormat(fd->display + ": a NanoScope image file ('\\*File list'), not a force "
                                             "curve file ('\\*Force file list')");
     }

@@ -59,7 +59,7 @@ ColumnSpec parse_column(std::string_view name, const std::string& file, std::siz
                                      {"lateral_", Column::lateral},
                                      {"z_", Column::z}};
   for (const auto& q : quantities) {
-    if (!starts_with(name, q.prefix)) continue;
+    if (!name.starts_with(q.prefix)) continue;
     spec.kind = q.kind;
     spec.unit_text = std::string(name.substr(q.prefix.size()));
     units::Unit u;
@@ -434,7 +434,7 @@ std::string fmt_num(double v) { return fmt::format("{}", v); }
 int probe_native(const FileData& fd) {
   if (fd.is_directory) return 0;
   std::string_view v = fd.view();
-  return starts_with(without_bom(v), kMagic) ? 100 : 0;
+  return without_bom(v).starts_with(kMagic) ? 100 : 0;
 }
 
 std::unique_ptr<CurveReader> open_native(std::shared_ptr<const FileData> fd,
