@@ -8,6 +8,7 @@
 #include "afm/error.hpp"
 #include "afm/hamaker.hpp"
 #include "afm/uncertainty.hpp"
+#include "contact/hamaker_internal.hpp"
 
 namespace u = afm::uncertainty;
 namespace c = afm::contact;

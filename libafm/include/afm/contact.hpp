@@ -298,17 +298,6 @@ T cos_pulloff_coefficient(const T& lambda) {
   return 1.75 - 0.25 * (p - 1.0) / (p + 1.0);
 }
 
-/// Pull-off coefficient of a model: 2 (DMT), 1.5 (JKR) or c(lambda) (MD, tabulated).
-template <class T>
-T pulloff_coefficient(Model model, const T& maugis_lambda) {
-  switch (model) {
-    case Model::dmt: return T(kDmtCoefficient);
-    case Model::jkr: return T(kJkrCoefficient);
-    case Model::maugis_dugdale: return md_pulloff_coefficient_fast(maugis_lambda);
-  }
-  return T(kDmtCoefficient);
-}
-
 /// Hamaker constant from a pull-off force with the Maugis-Dugdale coefficient. Since
 /// lambda depends on A (through W), A = 12 D0^2 F / (c(lambda(A)) R) is a fixed point,
 /// solved by iteration from the DMT value (a contraction: |dA_next/dA| = (2/3) lambda

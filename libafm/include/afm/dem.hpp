@@ -179,8 +179,9 @@ class System {
   std::size_t add_particle(const Particle& p);
   std::size_t add_wall(const Wall& w);
   std::size_t add_bond(const Bond& b);
-  /// Sets the model between types a and b (symmetric). `names` only label messages.
+  /// Sets the model between types a and b (symmetric).
   void set_pair_model(int type_a, int type_b, PairModel model);
+  /// Names a type in messages (time-step and model errors); it changes nothing else.
   void set_type_name(int type, std::string name);
 
   /// Validates every pair model and the time step against the contact duration of every
@@ -201,7 +202,6 @@ class System {
   const std::vector<Wall>& walls() const;
   const Settings& settings() const;
   double time_s() const;
-  std::size_t steps_done() const;
   /// Translational + rotational kinetic energy of the non-kinematic particles [J].
   double kinetic_energy() const;
   /// Elastic energy stored in the linear normal springs, tangential springs and bonds [J].

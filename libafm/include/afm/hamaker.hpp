@@ -99,11 +99,6 @@ struct HamakerResult {
 /// and, unless disabled, Monte Carlo.
 HamakerResult estimate_hamaker(const HamakerRequest& request);
 
-/// Sensitivities dA/dx (x as in `estimate_hamaker`'s inputs) by automatic differentiation;
-/// exposed for tests. Returns A.
-double hamaker_value_and_gradient(Model model, bool from_force, std::span<const double> x,
-                                  std::span<double> gradient, double effective_modulus_Pa);
-
 /// Combining relation (Israelachvili; thesis eq. 3.9): A132 = sqrt(A_ref A131), so
 /// A131 = A132^2 / A_ref, with its GUM uncertainty (standard uncertainties in, out).
 PropagatedValue combining_relation(double a132_J, double a132_u_J, double reference_J,

@@ -8,9 +8,9 @@
 #include <numeric>
 
 #include <fmt/format.h>
-#include <gsl/gsl_cdf.h>
 
 #include "afm/error.hpp"
+#include "core/t_quantile.hpp"
 
 namespace afm::stats {
 
@@ -24,7 +24,7 @@ Coverage parse_coverage(const std::string& text) {
 
 double t_quantile_975(std::size_t dof) {
   if (dof < 1) throw InvalidArgument("t_quantile_975: dof = 0. Violated constraint: dof >= 1");
-  return gsl_cdf_tdist_Pinv(0.975, static_cast<double>(dof));
+  return t_quantile(0.95, static_cast<double>(dof));
 }
 
 double coverage_factor(Coverage c, std::size_t n) {

@@ -10,10 +10,10 @@
 
 #include <Eigen/Dense>
 #include <fmt/format.h>
-#include <gsl/gsl_cdf.h>
 
 #include "afm/error.hpp"
 #include "afm/units.hpp"
+#include "core/t_quantile.hpp"
 #include "core/text.hpp"
 
 namespace afm::asperity {
@@ -238,7 +238,7 @@ TipRadiusResult tip_radius(const std::vector<Profile>& profiles, const TipRadius
     double ss = 0.0;
     for (const auto& f : r.fits) ss += (f.radius_m - r.mean_radius_m) * (f.radius_m - r.mean_radius_m);
     r.std_radius_m = std::sqrt(ss / (n - 1.0));
-    r.ci95_radius_m = gsl_cdf_tdist_Pinv(0.975, n - 1.0) * r.std_radius_m / std::sqrt(n);
+    r.ci95_radius_m = t_quantile(0.95, n - 1.0) * r.std_radius_m / std::sqrt(n);
   }
   r.spread_rel = (hi - lo) / r.mean_radius_m;
   return r;

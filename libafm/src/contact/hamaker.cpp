@@ -1,11 +1,13 @@
 // Hamaker constant from pull-off with GUM (autodiff sensitivities) and Monte Carlo.
 #include "afm/hamaker.hpp"
+#include "contact/hamaker_internal.hpp"
 
 #include <algorithm>
 #include <array>
 #include <cmath>
 #include <fstream>
 #include <iterator>
+#include <span>
 #include <string_view>
 
 #include <ceres/jet.h>

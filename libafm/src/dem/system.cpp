@@ -849,7 +849,6 @@ const std::vector<Particle>& System::particles() const { return impl_->particles
 const std::vector<Wall>& System::walls() const { return impl_->walls; }
 const Settings& System::settings() const { return impl_->settings; }
 double System::time_s() const { return impl_->time; }
-std::size_t System::steps_done() const { return impl_->steps; }
 std::size_t System::rebuilds() const { return impl_->rebuilds; }
 
 double System::kinetic_energy() const {

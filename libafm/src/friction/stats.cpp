@@ -62,13 +62,6 @@ double slope_covariance(const std::vector<double>& x, const std::vector<double>&
   return s12 / static_cast<double>(n - 2) / sxx;
 }
 
-double t_quantile(double p, double dof) {
-  const double tail = 0.5 + 0.5 * p;
-  if (!(dof > 0.0)) throw InvalidArgument("t quantile: degrees of freedom must be positive");
-  if (std::isinf(dof) || dof > 1e7) return gsl_cdf_ugaussian_Pinv(tail);
-  return gsl_cdf_tdist_Pinv(tail, dof);
-}
-
 double f_upper_tail(double f, double d1, double d2) {
   if (!(f > 0.0)) return 1.0;
   return gsl_cdf_fdist_Q(f, d1, d2);

@@ -5,6 +5,7 @@
 #include <vector>
 
 #include "afm/friction.hpp"
+#include "core/t_quantile.hpp"
 
 namespace afm::friction::detail {
 
@@ -17,9 +18,8 @@ LineFit fit_line(const std::vector<double>& x, const std::vector<double>& y);
 double slope_covariance(const std::vector<double>& x, const std::vector<double>& y1,
                         const LineFit& f1, const std::vector<double>& y2, const LineFit& f2);
 
-/// Two-sided Student-t quantile t_{1 - (1-p)/2, dof} (GSL gsl_cdf_tdist_Pinv); dof may be
-/// fractional (Welch-Satterthwaite); infinite dof gives the normal quantile.
-double t_quantile(double p, double dof);
+/// The Student-t quantile (core/t_quantile.hpp).
+using afm::t_quantile;
 /// Upper tail of the F distribution, P(F > f) for (d1, d2) degrees of freedom.
 double f_upper_tail(double f, double d1, double d2);
 
