@@ -28,6 +28,10 @@ struct RealCase {
   std::optional<std::size_t> oracle_index;  ///< contact index on the approach
   std::size_t tolerance = 0;                ///< samples
   const char* oracle;                       ///< where the oracle comes from
+  /// The piecewise method's own oracle when the curve's contact is curved: a constant + line
+  /// least-squares split differs from a curved-onset method by the model, not by error.
+  std::optional<std::size_t> piecewise_index = std::nullopt;
+  std::size_t piecewise_tolerance = 0;
 };
 
 const std::vector<RealCase>& all_cases() {
@@ -37,15 +41,21 @@ const std::vector<RealCase>& all_cases() {
       // fit_line_polynomial 1899, deviation_from_baseline 1908); centre 1907, +-20.
       {"Spot3", "jpk/fmt-jpk-fd_spot3-0192.jpk-force", "jpk", 1907, 20, "nanite tests (SOURCES.md)"},
       // nanite: POC with fit_line_polynomial = 15602 (16644-point approach, drifting baseline,
-      // curved cell contact). Measured here: rov 15679, piecewise 15787 (a constant + line
-      // model puts the onset of a curved contact late, as nanite's fit_constant_line does
-      // on Spot3); tolerance 200 samples = 1.2 % of the segment, the spread of nanite's own
-      // methods on Spot3 (24 of 2000). Since the approach baseline is fitted within a fifth
-      // of its length of the contact (issue 15 item 7: a window 0.48 um from the contact
-      // instead of 1.88 um), piecewise gives 15807 (20 samples, 5 nm of z, farther from the
-      // oracle): tolerance 250 for piecewise. NOT more right by this oracle; see the commit.
+      // curved cell contact); rov 15679, tolerance 200 samples (1.2 % of the segment).
+      // piecewise (a constant + a free line) has its own oracle: the contact is curved (the
+      // rise above a line baseline grows as (i - 15602)^1.65 by a log-log fit of 20-sample
+      // means), and a constant + line least-squares split lands late on such an onset by the
+      // model (on a noise-free (i - 15602)^1.5 onset of the same lengths: at 15770). An
+      // independent Python split (exhaustive, line against z, on the raw vDeflection x
+      // sensitivity, baseline line over samples 8000-15000, 0-15000, 12000-15400, 4000-15500,
+      // 10000-15300) gives 15810, 15801, 15812, 15807, 15811: oracle 15807, tolerance 12 (the
+      // range over those baseline choices). The 250 samples used before allowed any split
+      // within 1 um of nanite's; block means of 50 samples resolve the onset to about 50
+      // samples here (0.21 nm sigma, rho -0.18: a 50-sample mean has sigma 0.03 nm, and the
+      // rise is 0.2 nm at 15600-15650 and 2.5 nm at 15800), so 15807 is not within the
+      // curve's resolution of 15602; it is the constant + line model's answer.
       {"MitoticTiltedDrift", "jpk/fmt-jpk-fd_single_tilted-baseline-drift-mitotic_2021-01-29.jpk-force",
-       "jpk", 15602, 250, "nanite tests (SOURCES.md)"},
+       "jpk", 15602, 200, "nanite tests (SOURCES.md)", 15807, 12},
       // No oracle index: the chain must find contact with a positive slope.
       {"AdypTiltedShift", "jpk/fmt-jpk-fd_single_tilted-baseline-shift-adyp_2023-06-26.jpk-force", "jpk",
        std::nullopt, 0, "contact found"},
@@ -101,11 +111,14 @@ TEST_P(RealContact, ContactPointAgainstOracle) {
     const auto r = analyze_real_file(rc.file, o);
     ASSERT_TRUE(r.contact.found) << rc.file << " (" << ad::to_string(method) << ")";
     EXPECT_GT(r.contact.slope, 0.0);
-    if (rc.oracle_index) {
-      const double diff = std::abs(static_cast<double>(r.contact.index) - static_cast<double>(*rc.oracle_index));
-      EXPECT_LE(diff, static_cast<double>(rc.tolerance))
+    const bool own = method == ad::ContactMethod::piecewise && rc.piecewise_index;
+    const std::optional<std::size_t> oracle = own ? rc.piecewise_index : rc.oracle_index;
+    const std::size_t tolerance = own ? rc.piecewise_tolerance : rc.tolerance;
+    if (oracle) {
+      const double diff = std::abs(static_cast<double>(r.contact.index) - static_cast<double>(*oracle));
+      EXPECT_LE(diff, static_cast<double>(tolerance))
           << rc.file << " (" << ad::to_string(method) << "): contact index " << r.contact.index
-          << ", oracle " << *rc.oracle_index << " (" << rc.oracle << ")";
+          << ", oracle " << *oracle << " (" << (own ? "independent constant + line split" : rc.oracle) << ")";
     }
   }
 }
