@@ -17,10 +17,11 @@ while [ $# -gt 0 ]; do
   esac
 done
 command -v ctags >/dev/null || { echo "ctags (Universal Ctags) not found: skipped" >&2; exit 77; }
-# Split on other branches (remove an entry once its branch is merged): file:function.
+# Known long functions not split yet (issue 20 stays open while this list is not empty;
+# remove an entry when its function is split): file:function.
 pending=(
-  "libafm/src/dem/simulate.cpp:simulate"              # diag14c owns dem/simulate.cpp
-  "libafm/src/adhesion/contact.cpp:find_contact_point_near"  # real15c owns adhesion/
+  "libafm/src/dem/simulate.cpp:simulate"
+  "libafm/src/adhesion/contact.cpp:find_contact_point_near"
 )
 long=$(ctags --fields=+ne -x --_xformat='%{line} %{end} %F %N' --kinds-c++=f -R \
          --languages=c++ libafm/src 2>/dev/null |
@@ -34,7 +35,7 @@ while read -r n file fn; do
   case $file in libafm/src/diagnose/*) continue ;; esac
   skip=0
   for p in "${pending[@]}"; do [ "$p" = "$file:$fn" ] && skip=1; done
-  if [ $skip -eq 1 ]; then echo "  (pending on another branch: $file $fn)"; continue; fi
+  if [ $skip -eq 1 ]; then echo "  (known, not split yet: $file $fn)"; continue; fi
   echo "TOO LONG: $file $fn, $n lines (limit $max)" >&2
   bad=1
 done <<< "$long"

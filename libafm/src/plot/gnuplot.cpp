@@ -247,80 +247,61 @@ std::string tick_settings(const Figure& f, const Layout& L, std::pair<double, do
 }
 
 // The body of one figure (after terminal/output): settings, data blocks, plot command.
-std::string figure_body(const Figure& f, const std::string& prefix, const Layout& L) {
-  check(f);
+// The key's font scale (a key wider than its panel is set in a smaller font) and, for a
+// key below the plot, its number of rows.
+struct KeyLayout {
+  std::size_t rows = 0;
+  double scale = 1.0;
+};
+
+KeyLayout key_layout(const Figure& f, const Layout& L) {
+  KeyLayout k;
+  double widest = 0.0;
+  std::size_t entries = f.markers.size();
+  for (const auto& ser : f.series) entries += ser.label.empty() ? 0 : 1;
+  for (const auto& ser : f.series) widest = std::max(widest, text_width_px(ser.label, L.font));
+  for (const auto& m : f.markers) widest = std::max(widest, text_width_px(m.label, L.font));
+  // The key is centred on the plot area, which the left margin shifts right: about the
+  // panel less six characters is free. gnuplot sizes the box from a character count
+  // (wider than the text) plus the sample and the padding.
+  const double room = std::max(0.4 * L.width, L.width - 6.0 * L.font);
+  const double key_width = 1.2 * widest + 5.0 * L.font;
+  if (f.key != "off" && key_width > room) k.scale = std::max(0.6, room / key_width);
+  if (f.key.rfind("below", 0) == 0) {
+    // Entries side by side as long as they fit the panel, else stacked.
+    const double per_row = std::max(1.0, std::floor(room / (k.scale * key_width)));
+    k.rows = static_cast<std::size_t>(std::ceil(static_cast<double>(entries) / per_row));
+  }
+  return k;
+}
+
+// Category names as x tics, rotated to end at their tick, with the left margin the first
+// one needs (empty without categories).
+std::string category_ticks(const Figure& f, const Layout& L, const std::pair<double, double>& area) {
+  if (f.x_categories.empty()) return {};
   std::ostringstream s;
-  // gnuplot centres a title over the plot area, which the left margin shifts right: the
-  // room is the panel less about six characters.
-  const std::string title = wrap(f.title, std::max(0.5 * L.width, L.width - 6.0 * L.font), L.font);
-  std::size_t key_rows = 0;
-  double key_scale = 1.0;  // a key wider than its panel is set in a smaller font
-  {
-    double widest = 0.0;
-    std::size_t entries = f.markers.size();
-    for (const auto& ser : f.series) entries += ser.label.empty() ? 0 : 1;
-    for (const auto& ser : f.series) widest = std::max(widest, text_width_px(ser.label, L.font));
-    for (const auto& m : f.markers) widest = std::max(widest, text_width_px(m.label, L.font));
-    // The key is centred on the plot area, which the left margin shifts right: about the
-    // panel less six characters is free. gnuplot sizes the box from a character count
-    // (wider than the text) plus the sample and the padding.
-    const double room = std::max(0.4 * L.width, L.width - 6.0 * L.font);
-    const double key_width = 1.2 * widest + 5.0 * L.font;
-    if (f.key != "off" && key_width > room) key_scale = std::max(0.6, room / key_width);
-    if (f.key.rfind("below", 0) == 0) {
-      // Entries side by side as long as they fit the panel, else stacked.
-      const double per_row = std::max(1.0, std::floor(room / (key_scale * key_width)));
-      key_rows = static_cast<std::size_t>(std::ceil(static_cast<double>(entries) / per_row));
-    }
-  }
-  const auto area = plot_area(f, L, lines_of(title), key_rows);
-  s << "set title " << quote(title) << "\n";
-  s << "set xlabel " << quote(wrap(f.x_label, area.first, L.font)) << "\nset ylabel "
-    << quote(wrap(f.y_label, area.second, L.font)) << "\n";
-  s << "set grid lc rgb \"#e0e0e0\"\nset border lw 1.2\nset tics out nomirror\n";
-  s << tick_settings(f, L, area);
-  if (f.pad > 0)
-    s << "set offsets graph " << num(f.pad) << ", graph " << num(f.pad) << ", graph " << num(f.pad) << ", graph "
-      << num(f.pad) << "\n";
-  else
-    s << "set offsets 0, 0, 0, 0\n";
-  bool any_title = !f.markers.empty();
-  for (const auto& ser : f.series) any_title = any_title || !ser.label.empty();
-  if (f.key == "off" || !any_title) s << "unset key\n";  // never an empty key box
-  else
-    s << "set key " << f.key << " box opaque samplen 2 width 1"  // width: room for cairo's wider text
-      << (key_scale < 1.0 ? fmt::format(" font \",{:.3g}\"", L.font_size * key_scale) : std::string(" font \"\""))
-      << "\n";
-  // A key below the plot needs room under the x label (else the opaque box covers it):
-  // x tick labels + x label + the key's rows and its box.
-  if (key_rows > 0)
-    s << "set bmargin " << static_cast<int>(std::ceil(4.0 + key_scale * static_cast<double>(key_rows) + 1.0)) << "\n";
-  else s << "unset bmargin\n";
-  s << "unset lmargin\n";
-  if (f.x_range) s << "set xrange [" << num(f.x_range->first) << ":" << num(f.x_range->second) << "]\n";
-  else s << "set xrange [*:*]\n";
-  if (f.y_range) s << "set yrange [" << num(f.y_range->first) << ":" << num(f.y_range->second) << "]\n";
-  else s << "set yrange [*:*]\n";
-  if (f.log_x) s << "set logscale x\n";
-  if (f.log_y) s << "set logscale y\n";
-  if (!f.x_categories.empty()) {
-    s << "set xtics (";
-    for (std::size_t i = 0; i < f.x_categories.size(); ++i)
-      s << (i ? ", " : "") << quote(f.x_categories[i]) << " " << i;
-    // Rotated so that each label ends at its tick: the last one cannot run off the right edge;
-    // the left margin holds the first one.
-    s << ") rotate by 30 right\n";
-    // The first tick sits 0.6 of a category into the plot (x range [-0.6, n - 0.4]); its
-    // label reaches left by its width x cos 30 deg. gnuplot's margin unit is a character
-    // width (about 0.6 of the font height).
-    const double n = static_cast<double>(f.x_categories.size());
-    const double reach = text_width_px(f.x_categories.front(), L.font) * std::cos(M_PI / 6.0) + L.font;
-    const double tick = 0.6 / (n + 0.2) * area.first;
-    const double margin = reach - tick;
-    s << "set lmargin " << static_cast<int>(std::ceil(std::max(margin, 7.0 * L.font) / (0.6 * L.font))) << "\n";
-    if (!f.x_range)
-      s << "set xrange [-0.6:" << num(static_cast<double>(f.x_categories.size()) - 0.4) << "]\n";
-  }
+  s << "set xtics (";
+  for (std::size_t i = 0; i < f.x_categories.size(); ++i)
+    s << (i ? ", " : "") << quote(f.x_categories[i]) << " " << i;
+  // Rotated so that each label ends at its tick: the last one cannot run off the right edge;
+  // the left margin holds the first one.
+  s << ") rotate by 30 right\n";
+  // The first tick sits 0.6 of a category into the plot (x range [-0.6, n - 0.4]); its
+  // label reaches left by its width x cos 30 deg. gnuplot's margin unit is a character
+  // width (about 0.6 of the font height).
+  const double n = static_cast<double>(f.x_categories.size());
+  const double reach = text_width_px(f.x_categories.front(), L.font) * std::cos(M_PI / 6.0) + L.font;
+  const double tick = 0.6 / (n + 0.2) * area.first;
+  const double margin = reach - tick;
+  s << "set lmargin " << static_cast<int>(std::ceil(std::max(margin, 7.0 * L.font) / (0.6 * L.font))) << "\n";
+  if (!f.x_range)
+    s << "set xrange [-0.6:" << num(static_cast<double>(f.x_categories.size()) - 0.4) << "]\n";
+  return s.str();
+}
+
+// Shaded bands and straight lines with their labels.
+std::string bands_and_lines(const Figure& f) {
+  std::ostringstream s;
   int obj = 1;
   int vertical_labels = 0;  // stacked, so that overlapping bands keep readable labels
   for (const auto& b : f.bands) {
@@ -358,6 +339,77 @@ std::string figure_body(const Figure& f, const std::string& prefix, const Layout
     }
     ++arrow;
   }
+  return s.str();
+}
+
+// The "with ..." part of a series' plot command.
+std::string series_style(const Series& ser, const Figure& f) {
+  switch (ser.style) {
+    case Style::line: return fmt::format("with lines lw {}", ser.width);
+    case Style::points: return fmt::format("with points pt {} ps {}", glyph_pt(ser.shape), num(ser.point_size));
+    case Style::linespoints:
+      return fmt::format("with linespoints lw {} pt {} ps 0.7", ser.width, glyph_pt(ser.shape));
+    case Style::errorbars: return fmt::format("using 1:2:3 with yerrorbars pt {} ps 0.9 lw 1.2", glyph_pt(ser.shape));
+    case Style::steps: return fmt::format("with steps lw {}", ser.width);
+    case Style::boxes: {
+      double w = 0.7;
+      if (f.x_categories.empty() && ser.x.size() >= 2) {
+        std::vector<double> xs = ser.x;
+        std::sort(xs.begin(), xs.end());
+        double dmin = INFINITY;
+        for (std::size_t j = 1; j < xs.size(); ++j)
+          if (xs[j] > xs[j - 1]) dmin = std::min(dmin, xs[j] - xs[j - 1]);
+        if (std::isfinite(dmin)) w = 0.92 * dmin;
+      }
+      return ser.y_err.empty()
+                 ? fmt::format("using 1:2:({}) with boxes fs solid 0.55 border lc rgb \"#333333\"", num(w))
+                 : fmt::format("using 1:2:3:({}) with boxerrorbars fs solid 0.55", num(w));
+    }
+  }
+  return {};
+}
+
+std::string figure_body(const Figure& f, const std::string& prefix, const Layout& L) {
+  check(f);
+  std::ostringstream s;
+  // gnuplot centres a title over the plot area, which the left margin shifts right: the
+  // room is the panel less about six characters.
+  const std::string title = wrap(f.title, std::max(0.5 * L.width, L.width - 6.0 * L.font), L.font);
+  const KeyLayout key = key_layout(f, L);
+  const std::size_t key_rows = key.rows;
+  const double key_scale = key.scale;
+  const auto area = plot_area(f, L, lines_of(title), key_rows);
+  s << "set title " << quote(title) << "\n";
+  s << "set xlabel " << quote(wrap(f.x_label, area.first, L.font)) << "\nset ylabel "
+    << quote(wrap(f.y_label, area.second, L.font)) << "\n";
+  s << "set grid lc rgb \"#e0e0e0\"\nset border lw 1.2\nset tics out nomirror\n";
+  s << tick_settings(f, L, area);
+  if (f.pad > 0)
+    s << "set offsets graph " << num(f.pad) << ", graph " << num(f.pad) << ", graph " << num(f.pad) << ", graph "
+      << num(f.pad) << "\n";
+  else
+    s << "set offsets 0, 0, 0, 0\n";
+  bool any_title = !f.markers.empty();
+  for (const auto& ser : f.series) any_title = any_title || !ser.label.empty();
+  if (f.key == "off" || !any_title) s << "unset key\n";  // never an empty key box
+  else
+    s << "set key " << f.key << " box opaque samplen 2 width 1"  // width: room for cairo's wider text
+      << (key_scale < 1.0 ? fmt::format(" font \",{:.3g}\"", L.font_size * key_scale) : std::string(" font \"\""))
+      << "\n";
+  // A key below the plot needs room under the x label (else the opaque box covers it):
+  // x tick labels + x label + the key's rows and its box.
+  if (key_rows > 0)
+    s << "set bmargin " << static_cast<int>(std::ceil(4.0 + key_scale * static_cast<double>(key_rows) + 1.0)) << "\n";
+  else s << "unset bmargin\n";
+  s << "unset lmargin\n";
+  if (f.x_range) s << "set xrange [" << num(f.x_range->first) << ":" << num(f.x_range->second) << "]\n";
+  else s << "set xrange [*:*]\n";
+  if (f.y_range) s << "set yrange [" << num(f.y_range->first) << ":" << num(f.y_range->second) << "]\n";
+  else s << "set yrange [*:*]\n";
+  if (f.log_x) s << "set logscale x\n";
+  if (f.log_y) s << "set logscale y\n";
+  s << category_ticks(f, L, area);
+  s << bands_and_lines(f);
   // Data blocks.
   std::vector<std::string> plots;
   std::size_t ci = 0;
@@ -372,31 +424,7 @@ std::string figure_body(const Figure& f, const std::string& prefix, const Layout
     }
     s << "EOD\n";
     const std::string color = ser.color.empty() ? kPalette[ci++ % 8] : ser.color;
-    std::string with;
-    switch (ser.style) {
-      case Style::line: with = fmt::format("with lines lw {}", ser.width); break;
-      case Style::points: with = fmt::format("with points pt {} ps {}", glyph_pt(ser.shape), num(ser.point_size)); break;
-      case Style::linespoints:
-        with = fmt::format("with linespoints lw {} pt {} ps 0.7", ser.width, glyph_pt(ser.shape));
-        break;
-      case Style::errorbars: with = fmt::format("using 1:2:3 with yerrorbars pt {} ps 0.9 lw 1.2", glyph_pt(ser.shape)); break;
-      case Style::steps: with = fmt::format("with steps lw {}", ser.width); break;
-      case Style::boxes: {
-        double w = 0.7;
-        if (f.x_categories.empty() && ser.x.size() >= 2) {
-          std::vector<double> xs = ser.x;
-          std::sort(xs.begin(), xs.end());
-          double dmin = INFINITY;
-          for (std::size_t j = 1; j < xs.size(); ++j)
-            if (xs[j] > xs[j - 1]) dmin = std::min(dmin, xs[j] - xs[j - 1]);
-          if (std::isfinite(dmin)) w = 0.92 * dmin;
-        }
-        with = ser.y_err.empty()
-                   ? fmt::format("using 1:2:({}) with boxes fs solid 0.55 border lc rgb \"#333333\"", num(w))
-                   : fmt::format("using 1:2:3:({}) with boxerrorbars fs solid 0.55", num(w));
-        break;
-      }
-    }
+    const std::string with = series_style(ser, f);
     std::string using_part = (ser.style == Style::errorbars || ser.style == Style::boxes) ? "" : "using 1:2 ";
     plots.push_back(fmt::format("{} {}{} lc rgb {}{} title {}", name, using_part, with, quote(color),
                                 ser.dashed ? " dt 2" : "", quote(ser.label)));
