@@ -352,6 +352,13 @@ plot::Multiplot diagnosis(const diagnose::Result& r, const std::string& title) {
       res.y_range = clip;
       res.title += " (spikes clipped)";
     }
+    // Room above and below the curves, so that the pull-off minimum stays off the axis;
+    // x stays as the residual row's.
+    double lo = INFINITY, hi = -INFINITY;
+    for (const auto& ser : top.series)
+      for (double y : ser.y)
+        if (std::isfinite(y)) lo = std::min(lo, y), hi = std::max(hi, y);
+    if (hi > lo) top.y_range = std::make_pair(lo - 0.06 * (hi - lo), hi + 0.06 * (hi - lo));
     top.key = st == 0 ? "bottom left" : "off";
     res.key = st == 0 ? "top left" : "off";
     mp.panels.push_back(std::move(top));
