@@ -54,13 +54,8 @@ TEST(Progress, ADemRunShowsARisingBarWithAnEtaOnATerminalAndClearsIt) {
   std::vector<int> percent;
   for (std::sregex_iterator it(text.begin(), text.end(), line), end; it != end; ++it)
     percent.push_back(std::stoi((*it)[1].str()));
-  // The line appears after 1 s and is redrawn at most ten times a second: a diagnosis
-  // that takes 1.3 s on a quiet machine draws it once, so one line is the least to see.
-  ASSERT_GE(percent.size(), 1u) << text;
-  for (std::size_t i = 0; i < percent.size(); ++i) {
-    EXPECT_LE(percent[i], 100) << text;
-    if (i > 0) EXPECT_GE(percent[i], percent[i - 1]) << text;
-  }
+  ASSERT_GE(percent.size(), 3u) << text;
+  for (std::size_t i = 1; i < percent.size(); ++i) EXPECT_GE(percent[i], percent[i - 1]) << text;
   EXPECT_LE(percent.back(), 100);
   // The line is cleared at the end, so the result that follows starts on a clean line.
   EXPECT_EQ(text.rfind("\r\033[K"), text.size() - 4) << text;
@@ -90,17 +85,22 @@ std::string diagnose_curve() {
 
 TEST(Progress, ADiagnosisShowsItsStageOnATerminalAndNothingWithQuiet) {
   const std::string curve = diagnose_curve();
+  // On a quiet machine the diagnosis takes about a second: show the line from the start.
+  setenv("AFM_PROGRESS_DELAY_S", "0", 1);
   const std::string text = on_a_terminal("diagnose '" + curve + "' --hamaker 2e-20J");
+  unsetenv("AFM_PROGRESS_DELAY_S");
   const std::regex line(R"(\rafm diagnose \[[# ]{24}\] +(\d+) %, ETA [^,]+, [^:]+: step (\d+): ([a-z_]+) \(([a-z_]+)\))");
   std::vector<int> percent;
   for (std::sregex_iterator it(text.begin(), text.end(), line), end; it != end; ++it)
     percent.push_back(std::stoi((*it)[1].str()));
-  // The line appears after 1 s and is redrawn at most ten times a second: a diagnosis
-  // that takes 1.3 s on a quiet machine draws it once, so one line is the least to see.
-  ASSERT_GE(percent.size(), 1u) << text;
+  // Redrawn at most ten times a second, at each stage: a one-second diagnosis draws it a
+  // few times.
+  ASSERT_GE(percent.size(), 2u) << text;
   for (std::size_t i = 0; i < percent.size(); ++i) {
     EXPECT_LE(percent[i], 100) << text;
-    if (i > 0) EXPECT_GE(percent[i], percent[i - 1]) << text;
+    if (i > 0) {
+      EXPECT_GE(percent[i], percent[i - 1]) << text;
+    }
   }
   EXPECT_EQ(text.rfind("\r\033[K"), text.size() - 4) << text;
   EXPECT_EQ(on_a_terminal("diagnose '" + curve + "' --hamaker 2e-20J -q").find("ETA"), std::string::npos);

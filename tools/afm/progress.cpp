@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
+#include <cstdlib>
 #include <iostream>
 
 #include <fmt/format.h>
@@ -10,8 +11,22 @@
 
 namespace afm::cli {
 
+namespace {
+
+// AFM_PROGRESS_DELAY_S: seconds of work before the line shows (default 1; 0 shows it
+// from the start, e.g. for a test of a short run).
+double delay_s() {
+  const char* v = std::getenv("AFM_PROGRESS_DELAY_S");
+  if (v == nullptr || *v == '\0') return 1.0;
+  char* end = nullptr;
+  const double d = std::strtod(v, &end);
+  return (end != nullptr && *end == '\0' && std::isfinite(d) && d >= 0.0) ? d : 1.0;
+}
+
+}  // namespace
+
 ProgressLine::ProgressLine(std::string label, bool enabled)
-    : label_(std::move(label)), enabled_(enabled && isatty(STDERR_FILENO) != 0) {}
+    : label_(std::move(label)), enabled_(enabled && isatty(STDERR_FILENO) != 0), delay_s_(delay_s()) {}
 
 ProgressLine::~ProgressLine() { finish(); }
 
@@ -26,7 +41,7 @@ void ProgressLine::update(double fraction, const std::string& detail) {
   if (!enabled_) return;
   const auto now = Clock::now();
   const double elapsed = std::chrono::duration<double>(now - start_).count();
-  if (elapsed < 1.0 || now - last_ < std::chrono::milliseconds(100)) return;
+  if (elapsed < delay_s_ || now - last_ < std::chrono::milliseconds(100)) return;
   last_ = now;
   const double f = std::clamp(fraction, 0.0, 1.0);
   constexpr int kWidth = 24;

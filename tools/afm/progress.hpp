@@ -1,5 +1,6 @@
 // Progress of long work on stderr, with an ETA (issue 21): shown only when stderr is a
-// terminal, not with -q, and only once the work has run for a second; redrawn at most ten
+// terminal, not with -q, and only once the work has run for a second (the environment
+// variable AFM_PROGRESS_DELAY_S sets another delay, 0 for at once); redrawn at most ten
 // times a second on one line, which finish() clears.
 #pragma once
 
@@ -28,6 +29,7 @@ class ProgressLine {
   bool shown_ = false;
   Clock::time_point start_ = Clock::now();
   Clock::time_point last_{};
+  double delay_s_ = 1.0;
 };
 
 /// "12 s", "3 min 05 s", "1 h 02 min": a duration as a person reads it.
