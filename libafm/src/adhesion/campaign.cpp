@@ -90,8 +90,11 @@ struct FileOutput {
   std::vector<io::FileError> errors;
 };
 
-void report(const CampaignOptions& o, double fraction, const std::string& detail) {
-  if (o.progress) o.progress(fraction, detail);
+// The description is formatted only when someone listens: a library caller without a
+// progress callback pays nothing per curve.
+template <typename Detail>
+void report(const CampaignOptions& o, double fraction, Detail&& detail) {
+  if (o.progress) o.progress(fraction, detail());
 }
 
 // Many files: workers take whole files, results stay in input order.
@@ -125,7 +128,7 @@ std::vector<FileOutput> run_files(const std::vector<std::string>& files, const C
     // Woken by every finished file; the timeout only refreshes the progress of a long
     // file, it never delays the end of the run.
     cv.wait_for(lock, std::chrono::milliseconds(200));
-    report(o, double(done) / double(nf), fmt::format("{}/{} files, {} curves", done, nf, curves.load()));
+    report(o, double(done) / double(nf), [&] { return fmt::format("{}/{} files, {} curves", done, nf, curves.load()); });
   }
   for (auto& t : pool) t.join();
   return out;
@@ -176,8 +179,9 @@ std::vector<FileOutput> run_one_file(const std::string& path, const CampaignOpti
     }
     if (item && item->curve.meta.grid && item->curve.meta.grid->nx && item->curve.meta.grid->ny)
       map_size = *item->curve.meta.grid->nx * *item->curve.meta.grid->ny;
-    report(o, map_size > 0 ? double(count) / double(map_size) : 0.0,
-           map_size > 0 ? fmt::format("{}/{} curves", count, map_size) : fmt::format("{} curves", count));
+    report(o, map_size > 0 ? double(count) / double(map_size) : 0.0, [&] {
+      return map_size > 0 ? fmt::format("{}/{} curves", count, map_size) : fmt::format("{} curves", count);
+    });
     if (!item) continue;
     try {
       out[0].curves.push_back(make_record(item->file, item->index, item->curve, o, claims));
